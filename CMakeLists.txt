@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(Agglo VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AGGLO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AGGLO_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(AGGLO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+
+# Flags every Agglo target shares. -fno-math-errno lets GCC vectorise the pair kernel's sqrt
+# (results unchanged: errno is never read). No -ffast-math: it would break bitwise reproducibility.
+add_library(agglo_flags INTERFACE)
+target_compile_options(agglo_flags INTERFACE -Wall -Wextra -Wpedantic -fno-math-errno
+                       $<$<CONFIG:Release>:-O3>)
+if(AGGLO_SANITIZE)
+  target_compile_options(agglo_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(agglo_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(apps)
+
+if(AGGLO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(AGGLO_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

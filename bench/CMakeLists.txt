@@ -1,0 +1,5 @@
+file(GLOB AGGLO_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(AGGLO_BENCH_SOURCES)
+  add_executable(agglo-bench ${AGGLO_BENCH_SOURCES})
+  target_link_libraries(agglo-bench PRIVATE agglo_core benchmark::benchmark)
+endif()

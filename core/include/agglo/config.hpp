@@ -1,0 +1,140 @@
+#pragma once
+// Typed parameters of a run (SPEC §7), loaded from TOML files and `--set` overrides, every key
+// validated: an unknown key, a wrong type or a value out of range is an InputError that names the
+// key, the value and what is allowed. Units are SI throughout.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agglo {
+
+enum class DampingMode { viscous, ratio, capped };
+enum class LiquidMode { uniform, local };
+
+struct ParticlesConfig {
+  double d_max = 10e-6;     // largest diameter (m), > 0
+  double size_ratio = 1.0;  // d_max / d_min, >= 1
+  double density = 2600.0;  // solid density (kg/m^3), > 0
+  bool operator==(const ParticlesConfig&) const = default;
+};
+
+struct ContactConfig {
+  double k_n = 1000.0;    // normal stiffness (N/m), > 0
+  double k_t = 800.0;     // tangential stiffness (N/m), > 0
+  double gamma_n = 5e-5;  // normal damping coefficient (N s/m), >= 0
+  double gamma_t = 5e-5;  // tangential damping coefficient (N s/m), >= 0
+  double friction = 0.4;  // Coulomb friction coefficient mu, >= 0
+  DampingMode damping = DampingMode::viscous;
+  double damping_ratio = 1.0;  // zeta for "ratio", zeta_cap for "capped", > 0
+  bool operator==(const ContactConfig&) const = default;
+};
+
+struct CapillaryConfig {
+  std::optional<double> kappa;  // capillary prefactor (N/m), >= 0; default 2 pi gamma_s cos(theta)
+  double surface_tension = 0.072;  // gamma_s (N/m), >= 0
+  double contact_angle = 0.0;      // theta (rad), in [0, pi/2)
+  double lambda_prefactor = 0.9;   // c_lambda of SPEC §2 (the paper's "alpha" of eq. 4), > 0
+  double kappa_value() const;      // kappa if set, else 2 pi gamma_s cos(theta)
+  bool operator==(const CapillaryConfig&) const = default;
+};
+
+struct LiquidConfig {
+  double volume_ratio = 0.018;  // total liquid / solid volume, >= 0
+  LiquidMode mode = LiquidMode::uniform;
+  int update_every = 1;  // steps between redistributions, >= 1
+  bool operator==(const LiquidConfig&) const = default;
+};
+
+struct PackConfig {
+  int particles = 15000;                // particles in the packing box, >= 2
+  double friction = 0.0;                // particle friction while compacting, >= 0
+  double pressure = 1e4;                // target confining pressure (Pa), > 0
+  double packing_fraction_start = 0.3;  // of the random placement, in (0, 0.5]
+  bool operator==(const PackConfig&) const = default;
+};
+
+struct GranuleConfig {
+  int particles = 5000;  // whole particles in the granule, >= 1
+  bool operator==(const GranuleConfig&) const = default;
+};
+
+struct CompressConfig {
+  std::optional<double> platen_speed;   // top platen speed (m/s), > 0; default from inertial_number
+  double inertial_number = 1e-3;        // target I, > 0 (used when platen_speed is unset)
+  double strain_max = 0.3;              // final strain, in (0, 1)
+  double relax_time = 2e-5;             // longest relaxation before loading (s), >= 0
+  int output_every = 1000;              // steps between series rows, >= 1
+  int vtk_every = 0;                    // steps between VTK frames, 0 = none, >= 0
+  std::optional<double> wall_friction;  // platen friction, >= 0; default the particle friction
+  bool wet_platens = false;
+  bool operator==(const CompressConfig&) const = default;
+};
+
+struct RunConfig {
+  std::optional<double> dt;       // time step (s), > 0; unset means "auto"
+  double dt_max = 1e-9;           // upper bound of dt = "auto" (s), > 0
+  std::uint64_t seed = 1;         // random seed, >= 0
+  int threads = 0;                // OpenMP threads, 0 = all available, >= 0
+  int checkpoint_every = 100000;  // steps between checkpoints, 0 = none, >= 0
+  bool operator==(const RunConfig&) const = default;
+};
+
+struct StudyConfig {
+  std::vector<double> friction;    // each >= 0
+  std::vector<double> size_ratio;  // each >= 1
+  int samples = 1;                 // >= 1
+  int jobs = 1;                    // concurrent points, >= 1
+  int threads_per_job = 1;         // >= 1
+  bool operator==(const StudyConfig&) const = default;
+};
+
+struct SlurmConfig {
+  std::string partition;
+  std::string account;
+  std::string time_limit;
+  std::vector<std::string> extra;  // extra "#SBATCH ..." lines
+  bool operator==(const SlurmConfig&) const = default;
+};
+
+struct Config {
+  ParticlesConfig particles;
+  ContactConfig contact;
+  CapillaryConfig capillary;
+  LiquidConfig liquid;
+  PackConfig pack;
+  GranuleConfig granule;
+  CompressConfig compress;
+  RunConfig run;
+  StudyConfig study;
+  SlurmConfig slurm;
+  bool operator==(const Config&) const = default;
+};
+
+// Loads the files in order (later wins), then applies each `section.key=value` override (later
+// wins, and overrides win over files). Values of overrides are read as TOML values
+// (`run.dt=2e-10`, `liquid.mode="local"`, `study.friction=[0,0.5]`); a bare word that is not a TOML
+// value is taken as a string (`liquid.mode=local`). Throws InputError naming the file and line,
+// or the key, on any problem.
+//
+// Typing rules: an integer is accepted where a number is expected; a floating-point value is
+// never accepted where an integer is expected, even when integral (`particles = 5000.0` is an
+// error). nan and inf are refused. The optional numbers (run.dt, capillary.kappa,
+// compress.platen_speed, compress.wall_friction) take the string "auto" for "unset: use the
+// default this header describes". A list key also takes a single value, as a list of one.
+// Every value is checked where it is written, so a bad value in an early file is an error even if
+// a later file or override would replace it.
+Config load_config(const std::vector<std::string>& files,
+                   const std::vector<std::string>& overrides);
+
+// Parses one TOML document held in a string; `origin` names it in error messages.
+Config parse_config(const std::string& toml_text, const std::string& origin);
+
+// The resolved configuration as TOML text (every key, defaults filled in): recorded in run.json,
+// and loadable again by load_config to the same Config.
+std::string to_toml(const Config& config);
+
+std::string to_string(DampingMode mode);
+std::string to_string(LiquidMode mode);
+
+}  // namespace agglo

@@ -1,0 +1,42 @@
+#pragma once
+// The force phase of a step: a kernel over pairs that writes each pair's force to the pair arrays
+// (no atomics, no scatter), a gather that sums each particle's pairs in a fixed order, and the wall
+// contacts. Per-pair forces are kept: the stress, the force chains and the VTK output read them.
+#include <vector>
+
+#include "agglo/contact_params.hpp"
+#include "agglo/contacts.hpp"
+#include "agglo/neighbors.hpp"
+#include "agglo/particles.hpp"
+#include "agglo/walls.hpp"
+
+namespace agglo {
+
+struct PairForces {
+  AlignedVector<double> fx, fy, fz;  // total force on the pair's second particle j (N)
+  AlignedVector<double> nx, ny, nz;  // unit normal from i to j
+  AlignedVector<double> tx, ty, tz;  // n x f_t: torque on i is -R_i (n x f_t), on j -R_j (n x f_t)
+  AlignedVector<double> normal;      // f_n = f_e + f_d + f_c (N), repulsive positive
+  AlignedVector<double> capillary;   // f_c (N), <= 0
+  AlignedVector<double> gap;         // h (m)
+  AlignedVector<std::uint8_t> sliding;  // 1 where the Coulomb threshold was reached
+  void resize(std::size_t pairs);
+};
+
+// Evaluates every pair's force at the current positions and velocities. The tangential springs
+// advance by v_t * spring_dt (dt in a step; 0 when only priming the forces of a new scene).
+void compute_pair_forces(const ParticleStore& particles, const PairList& pairs, PairState& state,
+                         const ContactParams& params, double spring_dt, PairForces& out);
+
+// Sets every particle's force and torque to the sum of its pairs', in ascending pair order.
+void gather_pair_forces(ParticleStore& particles, const PairList& pairs, const PairForces& forces);
+
+// Adds the wall contacts to the particles' forces and torques and sets each wall's total force.
+void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
+                     std::vector<WallContacts>& contacts, const ContactParams& params,
+                     double spring_dt);
+
+// Adds m g to every particle's force.
+void add_body_acceleration(ParticleStore& particles, Vec3 acceleration);
+
+}  // namespace agglo

@@ -1,0 +1,65 @@
+#pragma once
+// The time-step limits of SPEC §2, computed before the first step over every pair of sizes that can
+// occur, and the choice of dt: the requested one if it is stable, else a refusal that names the limit,
+// the particle size that sets it and the ways out; or, with dt = "auto", the largest safe step.
+//
+// Two limits:
+//  - damping: explicit integration of the dashpots is stable while dt * sum(gamma)/m < 2 for every
+//    particle, the sum over all the contacts it can have at once. A sphere of radius R touched by
+//    spheres of radius s >= R (or walls) has at most 12 contacts (the kissing number); by smaller
+//    ones at most 12 (1 - cos 30deg)/(1 - cos a), sin a = s/(R + s), the equal-sphere count scaled
+//    by the solid angle each neighbour covers. The worst neighbour size is taken for each R. With
+//    friction, the tangential dashpot acts on a contact point whose mobility includes spin:
+//    1/m + R^2/I = 3.5/m for a sphere, so its rate counts 3.5 times.
+//  - spring: dt <= c sqrt(m*/k) for the lightest pair, c = 0.1 (31 steps a contact duration), with
+//    k = max(k_n, 3.5 k_t) (the tangential mode with spin, when friction is on).
+// dt = "auto" takes min(dt_max, 0.8 x damping limit, spring limit).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agglo/contact_params.hpp"
+
+namespace agglo {
+
+inline constexpr int kMaxContacts = 12;
+inline constexpr double kSpringSafety = 0.1;
+inline constexpr double kAutoDampingSafety = 0.8;
+inline constexpr double kSphereTangentialMobility = 3.5;  // m (1/m + R^2/I) for a solid sphere
+
+struct SizeClasses {
+  double r_min = 0, r_max = 0;  // (m)
+  double density = 0;           // (kg/m^3)
+  double wall_friction = 0;     // friction at walls, for the tangential channel
+};
+
+// A pair class (by radii) whose damping the "capped" mode lowered.
+struct CappedPairClass {
+  double radius_i = 0, radius_j = 0;  // (m); radius_j < 0 stands for a wall
+  double gamma_n = 0, gamma_t = 0;    // the damping used (N s/m)
+};
+
+struct StabilityLimits {
+  double dt_damping = 0;      // strict bound (s)
+  double radius_damping = 0;  // radius of the particle that sets it (m)
+  int contacts_damping = 0;   // contacts assumed on that particle
+  double dt_spring = 0;       // (s)
+  double radius_spring = 0;   // (m)
+  double stiffness_spring = 0;  // k of the spring limit (N/m)
+  double dt = 0;              // the step taken (s)
+  bool automatic = false;     // dt = "auto"
+  std::vector<CappedPairClass> capped;
+  nlohmann::json to_json() const;
+};
+
+// The limits alone (dt left 0).
+StabilityLimits stability_limits(const ContactParams& params, const SizeClasses& sizes);
+
+// The limits and the step: `requested` unset means "auto" (never above dt_max). Throws InputError
+// when a requested step is not below both limits.
+StabilityLimits choose_time_step(const ContactParams& params, const SizeClasses& sizes,
+                                 std::optional<double> requested, double dt_max);
+
+}  // namespace agglo

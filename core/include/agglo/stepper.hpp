@@ -1,0 +1,86 @@
+#pragma once
+// Simulation: the scene (particles, walls, pair list and pair state) and the one place that orders
+// the phases of a step. Velocity Verlet in its kick-drift-kick form, for translation and rotation:
+//   v += dt/2 F/m, w += dt/2 T/I;  x += dt v;  walls move;  pair list if needed;  F, T;
+//   v += dt/2 F/m, w += dt/2 T/I.
+// Forces see the half-step velocities, as in LAMMPS's granular styles.
+//
+// Particles keep their index for the whole run (order them once, e.g. by cell_order(), before the
+// Simulation is built): pair keys and the contact state they carry rely on it.
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "agglo/contact_params.hpp"
+#include "agglo/contacts.hpp"
+#include "agglo/forces.hpp"
+#include "agglo/neighbors.hpp"
+#include "agglo/particles.hpp"
+#include "agglo/walls.hpp"
+
+namespace agglo {
+
+class Simulation {
+ public:
+  // `skin` (m) is the Verlet skin of the pair list; a tenth of the smallest diameter is a good
+  // default (see default_skin()).
+  Simulation(ParticleStore particles, ContactParams params, double dt, double skin);
+
+  // Adds a wall; returns its index. Walls may be added before the first step only.
+  std::size_t add_wall(PlanarWall wall);
+
+  // The longest interaction beyond contact (m): the pair list covers it, so no pair that can
+  // interact (a liquid bond at a distance) is ever missing from the list. Rebuilds the list.
+  void set_interaction_range(double range);
+
+  // A uniform body acceleration (m/s^2); none by default (SPEC §2: 1e-5 of the capillary force).
+  void set_gravity(Vec3 gravity);
+  Vec3 gravity() const { return gravity_; }
+
+  void step();
+  void run(std::uint64_t steps);
+
+  // Evaluates forces at the current state without advancing springs (for a new scene; called by
+  // the constructor and by set_interaction_range()).
+  void prime_forces();
+
+  const ParticleStore& particles() const { return particles_; }
+  ParticleStore& particles() { return particles_; }
+  const std::vector<PlanarWall>& walls() const { return walls_; }
+  std::vector<PlanarWall>& walls() { return walls_; }
+  const std::vector<WallContacts>& wall_contacts() const { return wall_contacts_; }
+  const PairList& pairs() const { return pairs_; }
+  const PairState& pair_state() const { return state_; }
+  PairState& pair_state() { return state_; }
+  const PairForces& pair_forces() const { return pair_forces_; }
+  const ContactParams& params() const { return params_; }
+
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  std::uint64_t steps_done() const { return steps_; }
+  // Bonds dropped by a rebuild: stays 0 while the interaction range covers every bond.
+  std::uint64_t lost_bonds() const { return lost_bonds_; }
+
+  static double default_skin(const ParticleStore& particles);
+
+ private:
+  void half_kick();
+  void drift();
+  void rebuild_pairs();
+  void compute_forces(double spring_dt);
+
+  ParticleStore particles_;
+  ContactParams params_;
+  double dt_, skin_, range_ = 0.0;
+  Vec3 gravity_;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t lost_bonds_ = 0;
+  std::vector<PlanarWall> walls_;
+  std::vector<WallContacts> wall_contacts_;
+  PairList pairs_;
+  PairState state_;
+  PairForces pair_forces_;
+};
+
+}  // namespace agglo

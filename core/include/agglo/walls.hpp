@@ -1,0 +1,34 @@
+#pragma once
+// Planar walls (platens, box walls): a plane moving with a prescribed velocity. Particles meet a wall
+// as a partner of infinite mass and radius, with the contact laws of SPEC §2 (dry: no liquid).
+#include <string>
+
+#include "agglo/aligned.hpp"
+#include "agglo/vec3.hpp"
+
+namespace agglo {
+
+struct PlanarWall {
+  std::string name;
+  Vec3 point;          // a point of the plane (m)
+  Vec3 normal;         // unit normal, pointing towards the particles
+  Vec3 velocity;       // prescribed velocity (m/s)
+  double friction = 0; // Coulomb coefficient at this wall
+  Vec3 force;          // force the particles exert on the wall at the last evaluation (N)
+
+  // Signed gap between the wall and a sphere (m): negative when overlapping.
+  double gap(Vec3 centre, double radius) const { return dot(centre - point, normal) - radius; }
+};
+
+// The per-particle state of one wall's contacts: tangential spring, and the force each particle
+// exerts on the wall (kept per particle so the wall's total is summed in a fixed order).
+struct WallContacts {
+  AlignedVector<double> spring_x, spring_y, spring_z;  // (m)
+  AlignedVector<double> force_x, force_y, force_z;     // (N)
+  void resize(std::size_t particles) {
+    for (auto* f : {&spring_x, &spring_y, &spring_z, &force_x, &force_y, &force_z})
+      f->assign(particles, 0.0);
+  }
+};
+
+}  // namespace agglo

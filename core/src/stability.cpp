@@ -1,0 +1,135 @@
+#include "agglo/stability.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "agglo/contact_law.hpp"
+#include "agglo/errors.hpp"
+#include "agglo/particles.hpp"
+
+namespace agglo {
+
+namespace {
+
+constexpr int kSampleRadii = 9;
+constexpr double kWall = -1.0;  // a neighbour "radius" that stands for a wall
+
+std::vector<double> sample_radii(const SizeClasses& s) {
+  std::vector<double> r;
+  if (s.r_max <= s.r_min) return {s.r_min};
+  for (int k = 0; k < kSampleRadii; ++k)
+    r.push_back(s.r_min * std::pow(s.r_max / s.r_min, k / double(kSampleRadii - 1)));
+  return r;
+}
+
+// Most contacts a sphere of radius r can have with neighbours of radius s (kWall: walls or larger).
+int max_contacts(double r, double s) {
+  if (s == kWall || s >= r) return kMaxContacts;
+  const double cos_a = std::sqrt(1.0 - std::pow(s / (r + s), 2));
+  const double cos_30 = std::sqrt(3.0) / 2.0;
+  return static_cast<int>(std::floor(kMaxContacts * (1.0 - cos_30) / (1.0 - cos_a)));
+}
+
+double effective_mass(double m_i, double s, double density) {
+  if (s == kWall) return m_i;
+  const double m_j = sphere_mass(s, density);
+  return m_i * m_j / (m_i + m_j);
+}
+
+std::string micro(double metres) { return fmt::format("{:.3g} µm", metres * 1e6); }
+
+}  // namespace
+
+StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
+  StabilityLimits out;
+  const bool frictional = c.friction > 0.0 || s.wall_friction > 0.0;
+  const std::vector<double> radii = sample_radii(s);
+  std::vector<double> partners = radii;
+  partners.push_back(kWall);
+
+  out.dt_damping = std::numeric_limits<double>::infinity();
+  for (double r : radii) {
+    const double m = sphere_mass(r, s.density);
+    for (double q : partners) {
+      const double m_eff = effective_mass(m, q, s.density);
+      const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
+      const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
+      if (c.damping == DampingMode::capped && (gn < c.gamma_n || gt < c.gamma_t) &&
+          (q == kWall || q >= r))
+        out.capped.push_back({r, q, gn, gt});
+      const int z = max_contacts(r, q);
+      const double rate = z * std::max(gn, frictional ? kSphereTangentialMobility * gt : 0.0) / m;
+      const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
+      if (limit < out.dt_damping) {
+        out.dt_damping = limit;
+        out.radius_damping = r;
+        out.contacts_damping = z;
+      }
+    }
+  }
+  const double r = s.r_min;
+  const double m_eff = 0.5 * sphere_mass(r, s.density);
+  const double k = std::max(c.k_n, frictional ? kSphereTangentialMobility * c.k_t : 0.0);
+  out.dt_spring = kSpringSafety * std::sqrt(m_eff / k);
+  out.radius_spring = r;
+  out.stiffness_spring = k;
+  return out;
+}
+
+StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
+                                 std::optional<double> requested, double dt_max) {
+  StabilityLimits out = stability_limits(c, s);
+  if (!requested) {
+    out.automatic = true;
+    out.dt = std::min({dt_max, kAutoDampingSafety * out.dt_damping, out.dt_spring});
+    return out;
+  }
+  const double dt = *requested;
+  const std::string ways_out =
+      "Ways out: run.dt = \"auto\" (the largest stable step), a smaller run.dt, "
+      "contact.damping = \"capped\" (gamma limited to 2 zeta sqrt(k m*) where it is overdamped) "
+      "or contact.damping = \"ratio\"";
+  if (!(dt < out.dt_damping)) {
+    throw InputError(fmt::format(
+        "run.dt = {:g} s is unstable: the damping limit dt * sum(gamma)/m < 2 gives dt < {:.3g} s, "
+        "set by particles of radius {} with up to {} contacts (contact.damping = \"{}\", "
+        "gamma_n = {:g}, gamma_t = {:g} N s/m). {}",
+        dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping, to_string(c.damping),
+        c.gamma_n, c.gamma_t, ways_out));
+  }
+  if (dt > out.dt_spring) {
+    throw InputError(fmt::format(
+        "run.dt = {:g} s is too large: the spring limit dt <= {:g} sqrt(m*/k) gives {:.3g} s for "
+        "two particles of radius {} (k = {:g} N/m). {}",
+        dt, kSpringSafety, out.dt_spring, micro(out.radius_spring),
+        out.stiffness_spring, ways_out));
+  }
+  out.dt = dt;
+  return out;
+}
+
+nlohmann::json StabilityLimits::to_json() const {
+  nlohmann::json j;
+  j["dt"] = dt;
+  j["dt_auto"] = automatic;
+  j["dt_limit_damping"] = dt_damping;
+  j["dt_limit_damping_radius"] = radius_damping;
+  j["dt_limit_damping_contacts"] = contacts_damping;
+  j["dt_limit_spring"] = dt_spring;
+  j["dt_limit_spring_radius"] = radius_spring;
+  j["capped_pair_classes"] = nlohmann::json::array();
+  for (const CappedPairClass& k : capped) {
+    j["capped_pair_classes"].push_back({{"radius_i", k.radius_i},
+                                        {"radius_j", k.radius_j < 0 ? nlohmann::json("wall")
+                                                                    : nlohmann::json(k.radius_j)},
+                                        {"gamma_n", k.gamma_n},
+                                        {"gamma_t", k.gamma_t}});
+  }
+  return j;
+}
+
+}  // namespace agglo

@@ -1,0 +1,100 @@
+#include "agglo/stepper.hpp"
+
+#include <stdexcept>
+
+#include "agglo/errors.hpp"
+
+namespace agglo {
+
+Simulation::Simulation(ParticleStore particles, ContactParams params, double dt, double skin)
+    : particles_(std::move(particles)), params_(params), dt_(dt), skin_(skin) {
+  if (!(dt > 0.0)) throw InputError("Simulation: the time step must be > 0");
+  if (!(skin > 0.0)) throw InputError("Simulation: the pair-list skin must be > 0");
+  pairs_.build(particles_, range_, skin_);
+  state_.reset(pairs_.size());
+  prime_forces();
+}
+
+double Simulation::default_skin(const ParticleStore& particles) {
+  return 0.2 * particles.min_radius();
+}
+
+std::size_t Simulation::add_wall(PlanarWall wall) {
+  if (steps_ != 0) throw std::logic_error("Simulation::add_wall after the first step");
+  walls_.push_back(std::move(wall));
+  wall_contacts_.emplace_back();
+  wall_contacts_.back().resize(particles_.size());
+  prime_forces();
+  return walls_.size() - 1;
+}
+
+void Simulation::set_interaction_range(double range) {
+  range_ = range;
+  rebuild_pairs();
+  prime_forces();
+}
+
+void Simulation::rebuild_pairs() {
+  const std::vector<std::uint64_t> old_keys = pair_keys(pairs_);
+  pairs_.build(particles_, range_, skin_);
+  lost_bonds_ += state_.carry_over(old_keys, pairs_).lost_bonds;
+}
+
+void Simulation::compute_forces(double spring_dt) {
+  compute_pair_forces(particles_, pairs_, state_, params_, spring_dt, pair_forces_);
+  gather_pair_forces(particles_, pairs_, pair_forces_);
+  add_wall_forces(particles_, walls_, wall_contacts_, params_, spring_dt);
+  if (norm2(gravity_) > 0.0) add_body_acceleration(particles_, gravity_);
+}
+
+void Simulation::set_gravity(Vec3 gravity) {
+  gravity_ = gravity;
+  prime_forces();
+}
+
+void Simulation::prime_forces() { compute_forces(0.0); }
+
+void Simulation::half_kick() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double h = 0.5 * dt_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
+    p.vx[i] += a * p.fx[i];
+    p.vy[i] += a * p.fy[i];
+    p.vz[i] += a * p.fz[i];
+    p.wx[i] += b * p.tx[i];
+    p.wy[i] += b * p.ty[i];
+    p.wz[i] += b * p.tz[i];
+  }
+}
+
+void Simulation::drift() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = dt_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] += dt * p.vx[i];
+    p.y[i] += dt * p.vy[i];
+    p.z[i] += dt * p.vz[i];
+  }
+  for (PlanarWall& w : walls_) w.point += dt * w.velocity;
+}
+
+void Simulation::step() {
+  half_kick();
+  drift();
+  if (pairs_.needs_rebuild(particles_)) rebuild_pairs();
+  compute_forces(dt_);
+  half_kick();
+  ++steps_;
+  time_ = static_cast<double>(steps_) * dt_;
+}
+
+void Simulation::run(std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) step();
+}
+
+}  // namespace agglo

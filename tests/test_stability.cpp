@@ -1,0 +1,154 @@
+// The time-step check of SPEC §2: its numbers, its refusals, and the criterion validated by
+// experiment on the cluster SPEC describes (fcc, 500 spheres of 2 µm, 12 contacts each, 1 % overlap).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "agglo/errors.hpp"
+#include "agglo/measure.hpp"
+#include "agglo/stability.hpp"
+#include "agglo/stepper.hpp"
+#include "scenes.hpp"
+
+namespace agglo {
+namespace {
+
+ContactParams table1() {
+  ContactParams c;
+  c.k_n = 1000.0;
+  c.k_t = 800.0;
+  c.gamma_n = c.gamma_t = 5e-5;
+  c.friction = 0.4;
+  c.kappa = 0.45;
+  return c;
+}
+
+SizeClasses sizes(double size_ratio) {
+  SizeClasses s;
+  s.r_max = 5e-6;
+  s.r_min = 5e-6 / size_ratio;
+  s.density = 2600.0;
+  s.wall_friction = 0.4;
+  return s;
+}
+
+double mass(double r) { return 2600.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+TEST(StabilityLimits, FrictionlessDampingLimitIsTwelveContactsOnTheSmallestSphere) {
+  ContactParams c = table1();
+  c.friction = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.wall_friction = 0.0;
+  const StabilityLimits l = stability_limits(c, s);
+  // SPEC §2: dt < 2 m / (12 gamma) = 3.6e-11 s for the 2 µm spheres.
+  EXPECT_NEAR(l.dt_damping, 2.0 * mass(1e-6) / (12 * 5e-5), 1e-15);
+  EXPECT_NEAR(l.dt_damping, 3.63e-11, 0.01e-11);
+  EXPECT_DOUBLE_EQ(l.radius_damping, 1e-6);
+  EXPECT_EQ(l.contacts_damping, 12);
+  // Spring: 0.1 sqrt(m*/k_n) for two 2 µm spheres, m* = 5.45e-15 kg (SPEC §8).
+  EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-20);
+}
+
+TEST(StabilityLimits, FrictionCountsTheTangentialDashpotWithSpin) {
+  const StabilityLimits l = stability_limits(table1(), sizes(1.0));
+  // 12 contacts, tangential rate 3.5 gamma_t / m for a sphere of 10 µm.
+  EXPECT_NEAR(l.dt_damping, 2.0 * mass(5e-6) / (12 * 3.5 * 5e-5), 1e-20);
+  EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(5e-6) / (3.5 * 800.0)), 1e-20);
+}
+
+TEST(TimeStep, Table1IsAcceptedAtSizeRatioOne) {
+  const StabilityLimits l = choose_time_step(table1(), sizes(1.0), 1e-9, 1e-9);
+  EXPECT_EQ(l.dt, 1e-9);
+  ContactParams capped = table1();
+  capped.damping = DampingMode::capped;
+  const StabilityLimits a = choose_time_step(capped, sizes(1.0), std::nullopt, 1e-9);
+  EXPECT_EQ(a.dt, 1e-9) << "Table 1's step holds where it is stable";
+  EXPECT_TRUE(a.capped.empty()) << "Table 1's damping holds untouched at size ratio 1";
+}
+
+TEST(TimeStep, Table1ViscousAtSizeRatioFiveIsRefusedWithTheWayOut) {
+  ContactParams c = table1();
+  c.damping = DampingMode::viscous;
+  try {
+    choose_time_step(c, sizes(5.0), 1e-9, 1e-9);
+    FAIL() << "an unstable step was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("run.dt"), std::string::npos) << m;
+    EXPECT_NE(m.find("damping limit"), std::string::npos) << m;
+    EXPECT_NE(m.find("radius 1 µm"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"capped\""), std::string::npos) << m;
+    EXPECT_NE(m.find("\"auto\""), std::string::npos) << m;
+  }
+}
+
+TEST(TimeStep, SpringLimitIsRefusedToo) {
+  ContactParams c = table1();
+  c.gamma_n = c.gamma_t = 0.0;
+  EXPECT_THROW(choose_time_step(c, sizes(5.0), 1e-9, 1e-9), InputError);
+}
+
+TEST(TimeStep, CappedAutoAtSizeRatioFiveRunsAndStaysBounded) {
+  ContactParams c = table1();
+  c.damping = DampingMode::capped;
+  const StabilityLimits l = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
+  EXPECT_LT(l.dt, 1e-9);
+  EXPECT_FALSE(l.capped.empty()) << "the small pairs are capped";
+  // Every capped class is recorded with the damping it got, below Table 1's.
+  for (const CappedPairClass& k : l.capped) EXPECT_LT(std::min(k.gamma_n, k.gamma_t), 5e-5);
+  // A dense agitated mixture of 1..5 µm radii at that step.
+  ParticleStore p = test::jittered_cluster(7, 1e-6, 5e-6, 0.02, 0.5, 3);
+  const double skin = Simulation::default_skin(p);
+  Simulation sim(std::move(p), c, l.dt, skin);
+  const double e0 = kinetic_energy(sim.particles());
+  for (int k = 0; k < 10; ++k) {
+    sim.run(300);
+    const double e = kinetic_energy(sim.particles());
+    ASSERT_TRUE(std::isfinite(e));
+    ASSERT_LT(e, 10.0 * e0) << "after " << sim.steps_done() << " steps";
+  }
+}
+
+// SPEC §2's experiment: the fcc cluster of 2 µm spheres, gamma = 5e-5, frictionless.
+double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
+  ContactParams c = table1();
+  c.friction = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.wall_friction = 0.0;
+  const double limit = stability_limits(c, s).dt_damping;
+  ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);  // 500 spheres
+  EXPECT_EQ(p.size(), 500u);
+  const double skin = Simulation::default_skin(p);
+  Simulation sim(std::move(p), c, dt_over_limit * limit, skin);
+  // Kinetic plus elastic energy: the 1 % overlaps store far more than the agitation brings.
+  const auto energy = [&] {
+    double elastic = 0;
+    for (double h : sim.pair_forces().gap) elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
+    return kinetic_energy(sim.particles()) + elastic;
+  };
+  const double e0 = energy();
+  double worst = 0;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    sim.step();
+    const double e = energy();
+    if (!std::isfinite(e)) return INFINITY;
+    worst = std::max(worst, e / e0);
+  }
+  return worst;
+}
+
+TEST(StabilityCriterion, JustInsideTheLimitTheClusterStaysBounded) {
+  // Dissipative and stable: the energy never rises above where it started.
+  EXPECT_LE(fcc_energy_growth(0.9, 3000), 1.0);
+}
+
+TEST(StabilityCriterion, AtTwiceTheLimitTheClusterDiverges) {
+  // The dashpots create energy until the cluster blows itself apart (LAMMPS "loses" the atoms):
+  // a dissipative system can never exceed its initial energy, this one multiplies it.
+  EXPECT_GT(fcc_energy_growth(2.0, 3000), 10.0);
+}
+
+}  // namespace
+}  // namespace agglo
