@@ -1,0 +1,14 @@
+#pragma once
+// Files are never left half-written under their final name: the content goes to a temporary file
+// beside the target, is flushed and checked, and only then renamed over it (atomic on POSIX).
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace agglo::io {
+
+// Writes the file through `fill`; throws RunError naming the file when any write fails, in which
+// case the target is left as it was.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
+
+}  // namespace agglo::io

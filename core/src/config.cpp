@@ -1,0 +1,623 @@
+// Configuration: the schema of SPEC §7 as one table of keys, each knowing how to read, check and
+// write its value. Files and `--set` overrides are applied one after another onto a Config that
+// starts from the defaults of config.hpp, so "later wins" holds per key with no merging of
+// documents, and every value is checked where it was written, with that place in the message.
+#include "agglo/config.hpp"
+
+#include <fmt/format.h>
+
+#include <toml++/toml.h>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string_view>
+
+#include "agglo/errors.hpp"
+
+namespace agglo {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Where a value came from. `subject` starts every message about it: "config.toml:12: contact.k_n =
+// -5" for a file, "--set contact.k_n=-5" for an override. `raw` is an override's text after '=',
+// which string-valued keys take as is (so `slurm.time_limit=01:00:00` stays a string).
+struct Source {
+  std::string subject;
+  std::optional<std::string> raw;
+};
+
+[[noreturn]] void fail(const Source& source, std::string_view what) {
+  throw InputError(fmt::format("{}: {}", source.subject, what));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formatting values: for messages and for to_toml.
+
+// Shortest decimal text that reads back to the same double (exact like %.17g, but 0.4 stays
+// "0.4"), always with a '.' or an exponent so TOML reads it back as a float.
+std::string format_double(double value) {
+  std::string text = fmt::format("{}", value);
+  if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // 'n': inf, nan
+  return text;
+}
+
+std::string quote(std::string_view text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      out += fmt::format("\\u{:04X}", byte);
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+template <class T, class Format>
+std::string format_list(const std::vector<T>& items, Format format) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i)
+    out += (i ? ", " : "") + format(items[i]);
+  return out + "]";
+}
+
+std::string describe(const toml::node& node) {
+  if (const auto* s = node.as_string()) return quote(s->get());
+  if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
+  if (const auto* d = node.as_floating_point()) return format_double(d->get());
+  if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* a = node.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i)
+      out += (i ? ", " : "") + describe(*a->get(i));
+    return out + "]";
+  }
+  if (node.is_table()) return "{...}";
+  std::ostringstream out;  // dates and times
+  node.visit([&out](const auto& value) { out << value; });
+  return out.str();
+}
+
+std::string_view type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "a list";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date or time";
+  }
+}
+
+[[noreturn]] void fail_type(const toml::node& node, const Source& source,
+                            std::string_view expected) {
+  fail(source, fmt::format("expected {}, not {}", expected, type_name(node)));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading and checking one value.
+
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;
+  bool hi_open = false;
+  std::string_view text;  // "> 0", "in [0, pi/2)"
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+};
+constexpr Range positive{0.0, kInf, true, false, "> 0"};
+constexpr Range non_negative{0.0, kInf, false, false, ">= 0"};
+constexpr Range at_least_one{1.0, kInf, false, false, ">= 1"};
+
+std::string unit_suffix(std::string_view unit) {
+  return unit.empty() ? std::string{} : fmt::format(" ({})", unit);
+}
+
+// Integers are accepted where a double is expected; nan and inf never are.
+double read_double(const toml::node& node, const Source& source, const Range& range,
+                   std::string_view unit) {
+  double value = 0.0;
+  if (const auto* d = node.as_floating_point()) {
+    value = d->get();
+  } else if (const auto* i = node.as_integer()) {
+    value = static_cast<double>(i->get());
+  } else {
+    fail_type(node, source, "a number");
+  }
+  if (!std::isfinite(value))
+    fail(source, fmt::format("must be a finite number{}", unit_suffix(unit)));
+  if (!range.contains(value))
+    fail(source, fmt::format("must be {}{}", range.text, unit_suffix(unit)));
+  return value;
+}
+
+// A floating-point value is never accepted where an integer is expected, even when integral
+// (5000.0): TOML keeps the two types apart, and so do we.
+std::int64_t read_integer(const toml::node& node, const Source& source, std::int64_t lo,
+                          std::int64_t hi) {
+  const auto* i = node.as_integer();
+  if (i == nullptr) {
+    const bool integral =
+        node.is_floating_point() && std::trunc(*node.value<double>()) == *node.value<double>();
+    fail_type(node, source,
+              integral ? "an integer (write it without '.0' or exponent)" : "an integer");
+  }
+  if (i->get() < lo) fail(source, fmt::format("must be >= {}", lo));
+  if (i->get() > hi) fail(source, fmt::format("must be <= {}", hi));
+  return i->get();
+}
+
+std::string read_string(const toml::node& node, const Source& source) {
+  if (const auto* s = node.as_string()) return s->get();
+  if (source.raw) return *source.raw;
+  fail_type(node, source, "a string");
+}
+
+template <class Enum>
+struct Choice {
+  std::string_view name;
+  Enum value;
+};
+constexpr Choice<DampingMode> damping_choices[] = {{"viscous", DampingMode::viscous},
+                                                   {"ratio", DampingMode::ratio},
+                                                   {"capped", DampingMode::capped}};
+constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
+                                                 {"local", LiquidMode::local}};
+
+template <class Enum, std::size_t N>
+Enum read_choice(const toml::node& node, const Source& source, const Choice<Enum> (&choices)[N]) {
+  const std::string name = read_string(node, source);
+  for (const auto& choice : choices)
+    if (choice.name == name) return choice.value;
+  std::string allowed;
+  for (const auto& choice : choices)
+    allowed += (allowed.empty() ? "" : ", ") + quote(choice.name);
+  fail(source, fmt::format("must be one of {}", allowed));
+}
+
+template <class Enum, std::size_t N>
+std::string choice_name(Enum value, const Choice<Enum> (&choices)[N]) {
+  for (const auto& choice : choices)
+    if (choice.value == value) return std::string(choice.name);
+  return "?";
+}
+
+// A list; a single value stands for a list of one (`--set study.friction=0.3`). Items are counted
+// from 1 in messages.
+template <class T, class ReadItem>
+std::vector<T> read_list(const toml::node& node, const Source& source, ReadItem read_item) {
+  std::vector<T> out;
+  const auto* array = node.as_array();
+  if (array == nullptr) {
+    out.push_back(read_item(node, source));
+    return out;
+  }
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const toml::node& item = *array->get(i);
+    const Source item_source{fmt::format("{}: item {} ({})", source.subject, i + 1, describe(item)),
+                             std::nullopt};
+    out.push_back(read_item(item, item_source));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The schema: every section and key of SPEC §7.
+
+using Reader = std::function<void(Config&, const toml::node&, const Source&)>;
+using Writer = std::function<std::optional<std::string>(const Config&)>;  // nullopt: omit
+
+struct Key {
+  std::string_view name;
+  Reader read;
+  Writer write;
+};
+
+struct Section {
+  std::string_view name;
+  std::vector<Key> keys;
+};
+
+template <class S>
+Key real_key(std::string_view name, S Config::*section, double S::*field, Range range,
+             std::string_view unit) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            (c.*section).*field = read_double(n, s, range, unit);
+          },
+          [=](const Config& c) { return format_double((c.*section).*field); }};
+}
+
+// An optional number; the string "auto" unsets it (the default that config.hpp describes).
+// `write_auto`: to_toml writes an unset value as "auto" rather than leaving the key out.
+template <class S>
+Key optional_real_key(std::string_view name, S Config::*section, std::optional<double> S::*field,
+                      Range range, std::string_view unit, bool write_auto) {
+  return {
+      name,
+      [=](Config& c, const toml::node& n, const Source& s) {
+        auto& value = (c.*section).*field;
+        if (n.is_number()) {
+          value = read_double(n, s, range, unit);
+        } else if ((n.is_string() || s.raw) && read_string(n, s) == "auto") {
+          value.reset();
+        } else {
+          fail(s, fmt::format("expected a number {}{} or \"auto\"", range.text, unit_suffix(unit)));
+        }
+      },
+      [=](const Config& c) -> std::optional<std::string> {
+        const auto& value = (c.*section).*field;
+        if (value) return format_double(*value);
+        if (write_auto) return std::string("\"auto\"");
+        return std::nullopt;
+      }};
+}
+
+template <class S>
+Key integer_key(std::string_view name, S Config::*section, int S::*field, int lo) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            (c.*section).*field =
+                static_cast<int>(read_integer(n, s, lo, std::numeric_limits<int>::max()));
+          },
+          [=](const Config& c) { return fmt::format("{}", (c.*section).*field); }};
+}
+
+template <class S>
+Key boolean_key(std::string_view name, S Config::*section, bool S::*field) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            if (!n.is_boolean()) fail_type(n, s, "true or false");
+            (c.*section).*field = *n.value<bool>();
+          },
+          [=](const Config& c) { return std::string((c.*section).*field ? "true" : "false"); }};
+}
+
+template <class S>
+Key string_key(std::string_view name, S Config::*section, std::string S::*field) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            (c.*section).*field = read_string(n, s);
+          },
+          [=](const Config& c) { return quote((c.*section).*field); }};
+}
+
+template <class S, class Enum, std::size_t N>
+Key choice_key(std::string_view name, S Config::*section, Enum S::*field,
+               const Choice<Enum> (&choices)[N]) {
+  return {
+      name,
+      [=, &choices](Config& c, const toml::node& n, const Source& s) {
+        (c.*section).*field = read_choice(n, s, choices);
+      },
+      [=, &choices](const Config& c) { return quote(choice_name((c.*section).*field, choices)); }};
+}
+
+template <class S>
+Key real_list_key(std::string_view name, S Config::*section, std::vector<double> S::*field,
+                  Range range) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            (c.*section).*field =
+                read_list<double>(n, s, [&](const toml::node& item, const Source& item_source) {
+                  return read_double(item, item_source, range, "");
+                });
+          },
+          [=](const Config& c) { return format_list((c.*section).*field, format_double); }};
+}
+
+template <class S>
+Key string_list_key(std::string_view name, S Config::*section, std::vector<std::string> S::*field) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
+            // A --set text is one string only when it is not a TOML list.
+            const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
+            (c.*section).*field = read_list<std::string>(n, item_source, read_string);
+          },
+          [=](const Config& c) {
+            return format_list((c.*section).*field, [](const std::string& v) { return quote(v); });
+          }};
+}
+
+Key seed_key() {
+  return {"seed",
+          [](Config& c, const toml::node& n, const Source& s) {
+            c.run.seed = static_cast<std::uint64_t>(
+                read_integer(n, s, 0, std::numeric_limits<std::int64_t>::max()));
+          },
+          [](const Config& c) { return fmt::format("{}", c.run.seed); }};
+}
+
+std::vector<Section> make_schema() {
+  using C = Config;
+  constexpr double half_pi = std::numbers::pi / 2;
+  return {
+      {"particles",
+       {real_key("d_max", &C::particles, &ParticlesConfig::d_max, positive, "m"),
+        real_key("size_ratio", &C::particles, &ParticlesConfig::size_ratio, at_least_one, ""),
+        real_key("density", &C::particles, &ParticlesConfig::density, positive, "kg/m^3")}},
+      {"contact",
+       {real_key("k_n", &C::contact, &ContactConfig::k_n, positive, "N/m"),
+        real_key("k_t", &C::contact, &ContactConfig::k_t, positive, "N/m"),
+        real_key("gamma_n", &C::contact, &ContactConfig::gamma_n, non_negative, "N s/m"),
+        real_key("gamma_t", &C::contact, &ContactConfig::gamma_t, non_negative, "N s/m"),
+        real_key("friction", &C::contact, &ContactConfig::friction, non_negative, ""),
+        choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
+        real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, "")}},
+      {"capillary",
+       {optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
+                          false),
+        real_key("surface_tension", &C::capillary, &CapillaryConfig::surface_tension, non_negative,
+                 "N/m"),
+        real_key("contact_angle", &C::capillary, &CapillaryConfig::contact_angle,
+                 Range{0.0, half_pi, false, true, "in [0, pi/2)"}, "rad"),
+        real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor, positive,
+                 "")}},
+      {"liquid",
+       {real_key("volume_ratio", &C::liquid, &LiquidConfig::volume_ratio, non_negative, ""),
+        choice_key("mode", &C::liquid, &LiquidConfig::mode, liquid_choices),
+        integer_key("update_every", &C::liquid, &LiquidConfig::update_every, 1)}},
+      {"pack",
+       {integer_key("particles", &C::pack, &PackConfig::particles, 2),
+        real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
+        real_key("pressure", &C::pack, &PackConfig::pressure, positive, "Pa"),
+        real_key("packing_fraction_start", &C::pack, &PackConfig::packing_fraction_start,
+                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "")}},
+      {"granule", {integer_key("particles", &C::granule, &GranuleConfig::particles, 1)}},
+      {"compress",
+       {optional_real_key("platen_speed", &C::compress, &CompressConfig::platen_speed, positive,
+                          "m/s", false),
+        real_key("inertial_number", &C::compress, &CompressConfig::inertial_number, positive, ""),
+        real_key("strain_max", &C::compress, &CompressConfig::strain_max,
+                 Range{0.0, 1.0, true, true, "in (0, 1)"}, ""),
+        real_key("relax_time", &C::compress, &CompressConfig::relax_time, non_negative, "s"),
+        integer_key("output_every", &C::compress, &CompressConfig::output_every, 1),
+        integer_key("vtk_every", &C::compress, &CompressConfig::vtk_every, 0),
+        optional_real_key("wall_friction", &C::compress, &CompressConfig::wall_friction,
+                          non_negative, "", false),
+        boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens)}},
+      {"run",
+       {optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
+        real_key("dt_max", &C::run, &RunConfig::dt_max, positive, "s"), seed_key(),
+        integer_key("threads", &C::run, &RunConfig::threads, 0),
+        integer_key("checkpoint_every", &C::run, &RunConfig::checkpoint_every, 0)}},
+      {"study",
+       {real_list_key("friction", &C::study, &StudyConfig::friction, non_negative),
+        real_list_key("size_ratio", &C::study, &StudyConfig::size_ratio, at_least_one),
+        integer_key("samples", &C::study, &StudyConfig::samples, 1),
+        integer_key("jobs", &C::study, &StudyConfig::jobs, 1),
+        integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1)}},
+      {"slurm",
+       {string_key("partition", &C::slurm, &SlurmConfig::partition),
+        string_key("account", &C::slurm, &SlurmConfig::account),
+        string_key("time_limit", &C::slurm, &SlurmConfig::time_limit),
+        string_list_key("extra", &C::slurm, &SlurmConfig::extra)}},
+  };
+}
+
+const std::vector<Section>& schema() {
+  static const std::vector<Section> sections = make_schema();
+  return sections;
+}
+
+const Section* find_section(std::string_view name) {
+  for (const auto& section : schema())
+    if (section.name == name) return &section;
+  return nullptr;
+}
+
+const Key* find_key(const Section& section, std::string_view name) {
+  for (const auto& key : section.keys)
+    if (key.name == name) return &key;
+  return nullptr;
+}
+
+std::string known_sections() {
+  std::string out;
+  for (const auto& section : schema())
+    out += fmt::format("{}[{}]", out.empty() ? "" : ", ", section.name);
+  return out;
+}
+
+std::string unknown_key_message(const Section& section, std::string_view key) {
+  std::string known;
+  for (const auto& k : section.keys)
+    known += fmt::format("{}{}", known.empty() ? "" : ", ", k.name);
+  return fmt::format("unknown key '{}.{}' (known keys of [{}]: {})", section.name, key,
+                     section.name, known);
+}
+
+std::string unknown_section_message(std::string_view name) {
+  return fmt::format("unknown section [{}] (known sections: {})", name, known_sections());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Applying documents and overrides.
+
+std::string location(std::string_view origin, const toml::node& node) {
+  const auto line = node.source().begin.line;
+  return line > 0 ? fmt::format("{}:{}", origin, line) : std::string(origin);
+}
+
+// A table's entries in the order they appear in the file (toml++ keeps them sorted by name), so the
+// first problem reported is the first one written.
+std::vector<std::pair<std::string_view, const toml::node*>> in_file_order(const toml::table& t) {
+  std::vector<std::pair<std::string_view, const toml::node*>> entries;
+  for (const auto& [key, node] : t)
+    entries.emplace_back(key.str(), &node);
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+    return a.second->source().begin < b.second->source().begin;
+  });
+  return entries;
+}
+
+void apply_section(Config& config, const Section& section, const toml::table& table,
+                   std::string_view origin) {
+  for (const auto& [name, node] : in_file_order(table)) {
+    const Key* key = find_key(section, name);
+    if (key == nullptr)
+      throw InputError(
+          fmt::format("{}: {}", location(origin, *node), unknown_key_message(section, name)));
+    const Source source{
+        fmt::format("{}: {}.{} = {}", location(origin, *node), section.name, name, describe(*node)),
+        std::nullopt};
+    key->read(config, *node, source);
+  }
+}
+
+void apply_document(Config& config, const toml::table& document, std::string_view origin) {
+  for (const auto& [name, node] : in_file_order(document)) {
+    const Section* section = find_section(name);
+    const auto* table = node->as_table();
+    if (section == nullptr && table == nullptr)
+      throw InputError(fmt::format("{}: key '{}' is outside any section (known sections: {})",
+                                   location(origin, *node), name, known_sections()));
+    if (section == nullptr)
+      throw InputError(
+          fmt::format("{}: {}", location(origin, *node), unknown_section_message(name)));
+    if (table == nullptr)
+      throw InputError(fmt::format("{}: '{}' must be a section [{}], not {}",
+                                   location(origin, *node), name, name, type_name(*node)));
+    apply_section(config, *section, *table, origin);
+  }
+}
+
+void apply_text(Config& config, std::string_view text, const std::string& origin) {
+  toml::table document;
+  try {
+    document = toml::parse(text, std::string_view{origin});
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: invalid TOML: {}", origin, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  apply_document(config, document, origin);
+}
+
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(
+        fmt::format("{}: cannot read the configuration file: it is a directory", path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(
+        fmt::format("{}: cannot read the configuration file: {}", path, std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad())
+    throw InputError(fmt::format("{}: error while reading the configuration file", path));
+  return text.str();
+}
+
+std::string_view trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t");
+  return text.substr(first, last - first + 1);
+}
+
+// The value of an override as TOML (`2e-10`, `"local"`, `[0, 0.5]`, `true`); a text that is not one
+// TOML value stays a string.
+toml::table parse_override_value(std::string_view value) {
+  try {
+    toml::table doc = toml::parse(fmt::format("v = {}", value), std::string_view{"--set"});
+    if (doc.size() == 1 && doc.contains("v")) return doc;
+  } catch (const toml::parse_error&) {
+  }
+  toml::table doc;
+  doc.insert("v", std::string(value));
+  return doc;
+}
+
+void apply_override(Config& config, const std::string& text) {
+  const std::string subject = fmt::format("--set {}", text);
+  const auto eq = text.find('=');
+  if (eq == std::string::npos)
+    throw InputError(
+        fmt::format("{}: expected section.key=value (e.g. contact.friction=0.5)", subject));
+  const std::string_view path = trim(std::string_view(text).substr(0, eq));
+  const std::string_view value = trim(std::string_view(text).substr(eq + 1));
+  const auto dot = path.find('.');
+  if (dot == std::string_view::npos || dot == 0 || dot + 1 == path.size())
+    throw InputError(fmt::format(
+        "{}: the key must name its section, as in section.key=value (known sections: {})", subject,
+        known_sections()));
+  const std::string_view section_name = path.substr(0, dot);
+  const std::string_view key_name = path.substr(dot + 1);
+  const Section* section = find_section(section_name);
+  if (section == nullptr)
+    throw InputError(fmt::format("{}: {}", subject, unknown_section_message(section_name)));
+  const Key* key = find_key(*section, key_name);
+  if (key == nullptr)
+    throw InputError(fmt::format("{}: {}", subject, unknown_key_message(*section, key_name)));
+  const toml::table doc = parse_override_value(value);
+  key->read(config, *doc.get("v"), Source{subject, std::string(value)});
+}
+
+}  // namespace
+
+double CapillaryConfig::kappa_value() const {
+  return kappa ? *kappa : 2.0 * std::numbers::pi * surface_tension * std::cos(contact_angle);
+}
+
+Config load_config(const std::vector<std::string>& files,
+                   const std::vector<std::string>& overrides) {
+  Config config;
+  for (const auto& file : files)
+    apply_text(config, read_file(file), file);
+  for (const auto& text : overrides)
+    apply_override(config, text);
+  return config;
+}
+
+Config parse_config(const std::string& toml_text, const std::string& origin) {
+  Config config;
+  apply_text(config, toml_text, origin);
+  return config;
+}
+
+std::string to_toml(const Config& config) {
+  std::string out =
+      "# Agglo configuration: every key of SPEC §7 with its resolved value (SI units).\n";
+  for (const auto& section : schema()) {
+    out += fmt::format("\n[{}]\n", section.name);
+    for (const auto& key : section.keys)
+      if (const auto value = key.write(config)) out += fmt::format("{} = {}\n", key.name, *value);
+  }
+  return out;
+}
+
+std::string to_string(DampingMode mode) {
+  return choice_name(mode, damping_choices);
+}
+std::string to_string(LiquidMode mode) {
+  return choice_name(mode, liquid_choices);
+}
+
+}  // namespace agglo
