@@ -1,7 +1,7 @@
 // Google Benchmark suite of the engine core: pair-list build, the force phase, and a full step on
-// dense scenes, for 1..N threads. Run: build/release/bench/agglo-bench --benchmark_counters_tabular=true
-// Arguments: {particles, size ratio, threads}. Counter "particle_steps/s": particles x steps per
-// second of wall time.
+// dense scenes, for 1..N threads. Run: build/release/bench/agglo-bench
+// --benchmark_counters_tabular=true Arguments: {particles, size ratio, threads}. Counter
+// "particle_steps/s": particles x steps per second of wall time.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -21,8 +21,8 @@ ContactParams bench_contact() {
 
 Simulation make_sim(const benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(2)));
-  ParticleStore p = bench::dense_scene(static_cast<int>(state.range(0)),
-                                       static_cast<double>(state.range(1)));
+  ParticleStore p =
+      bench::dense_scene(static_cast<int>(state.range(0)), static_cast<double>(state.range(1)));
   const double skin = Simulation::default_skin(p);
   return Simulation(std::move(p), bench_contact(), 2e-11, skin);
 }
@@ -56,7 +56,8 @@ void BM_ForcePhase(benchmark::State& state) {
 
 void BM_FullStep(benchmark::State& state) {
   Simulation sim = make_sim(state);
-  for (auto _ : state) sim.step();
+  for (auto _ : state)
+    sim.step();
   report(state, sim);
 }
 
@@ -65,7 +66,8 @@ void scenes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 5000, 20000, 100000})
     // Size ratio 1 only until agglo-pack makes the polydisperse packings: a lattice cannot pack
     // ratio 5 densely.
-    for (int t = 1; t <= max_threads; t *= 2) b->Args({n, 1, t});
+    for (int t = 1; t <= max_threads; t *= 2)
+      b->Args({n, 1, t});
   b->ArgNames({"particles", "size_ratio", "threads"})->UseRealTime();
 }
 

@@ -26,8 +26,8 @@ inline ParticleStore dense_scene(int particles, double size_ratio, std::uint64_t
           {pitch * ix + j * rng.uniform(-1, 1), pitch * iy + j * rng.uniform(-1, 1),
            pitch * iz + j * rng.uniform(-1, 1)},
           0.5 * d, 2600.0);
-    p.set_velocity(k, {0.05 * rng.uniform(-1, 1), 0.05 * rng.uniform(-1, 1),
-                       0.05 * rng.uniform(-1, 1)});
+    p.set_velocity(
+        k, {0.05 * rng.uniform(-1, 1), 0.05 * rng.uniform(-1, 1), 0.05 * rng.uniform(-1, 1)});
   }
   p.permute(cell_order(p, d_max));
   return p;

@@ -1,10 +1,12 @@
 #pragma once
 // Small scenes the physics tests share.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
 
 #include "agglo/particles.hpp"
+#include "agglo/stepper.hpp"
 
 namespace agglo::test {
 
@@ -55,6 +57,30 @@ inline ParticleStore jittered_cluster(int per_side, double r_min, double r_max, 
             n, {agitation / r * sym(rng), agitation / r * sym(rng), agitation / r * sym(rng)});
       }
   return p;
+}
+
+// Six walls touching the outermost spheres of the scene, with the given friction.
+inline void enclose_in_walls(Simulation& sim, double friction) {
+  const ParticleStore& q = sim.particles();
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double c[3] = {q.x[i], q.y[i], q.z[i]};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a] - q.radius[i]);
+      hi[a] = std::max(hi[a], c[a] + q.radius[i]);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    for (double side : {-1.0, 1.0}) {
+      PlanarWall w;
+      double n[3] = {0, 0, 0};
+      n[a] = -side;
+      w.normal = {n[0], n[1], n[2]};
+      const double at = side < 0 ? lo[a] : hi[a];
+      w.point = {at, at, at};
+      w.friction = friction;
+      sim.add_wall(w);
+    }
 }
 
 }  // namespace agglo::test

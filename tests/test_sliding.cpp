@@ -1,7 +1,7 @@
 // A sphere on a plane, loaded by a tilted body force: the classic stick/slip problem with an exact
-// answer. Pushed at its centre by F_x while pressed by F_z, a sphere with no rolling resistance rolls
-// without slipping while (2/7) F_x <= mu F_z, with friction (2/7) F_x and acceleration (5/7) F_x/m;
-// beyond that it slides, with friction mu F_z and acceleration (F_x - mu F_z)/m.
+// answer. Pushed at its centre by F_x while pressed by F_z, a sphere with no rolling resistance
+// rolls without slipping while (2/7) F_x <= mu F_z, with friction (2/7) F_x and acceleration (5/7)
+// F_x/m; beyond that it slides, with friction mu F_z and acceleration (F_x - mu F_z)/m.
 #include <gtest/gtest.h>
 
 #include <cmath>

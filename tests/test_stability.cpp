@@ -1,5 +1,6 @@
 // The time-step check of SPEC §2: its numbers, its refusals, and the criterion validated by
-// experiment on the cluster SPEC describes (fcc, 500 spheres of 2 µm, 12 contacts each, 1 % overlap).
+// experiment on the cluster SPEC describes (fcc, 500 spheres of 2 µm, 12 contacts each, 1 %
+// overlap).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,7 +34,9 @@ SizeClasses sizes(double size_ratio) {
   return s;
 }
 
-double mass(double r) { return 2600.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+double mass(double r) {
+  return 2600.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
 
 TEST(StabilityLimits, FrictionlessDampingLimitIsTwelveContactsOnTheSmallestSphere) {
   ContactParams c = table1();
@@ -96,7 +99,8 @@ TEST(TimeStep, CappedAutoAtSizeRatioFiveRunsAndStaysBounded) {
   EXPECT_LT(l.dt, 1e-9);
   EXPECT_FALSE(l.capped.empty()) << "the small pairs are capped";
   // Every capped class is recorded with the damping it got, below Table 1's.
-  for (const CappedPairClass& k : l.capped) EXPECT_LT(std::min(k.gamma_n, k.gamma_t), 5e-5);
+  for (const CappedPairClass& k : l.capped)
+    EXPECT_LT(std::min(k.gamma_n, k.gamma_t), 5e-5);
   // A dense agitated mixture of 1..5 µm radii at that step.
   ParticleStore p = test::jittered_cluster(7, 1e-6, 5e-6, 0.02, 0.5, 3);
   const double skin = Simulation::default_skin(p);
@@ -125,7 +129,8 @@ double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
   // Kinetic plus elastic energy: the 1 % overlaps store far more than the agitation brings.
   const auto energy = [&] {
     double elastic = 0;
-    for (double h : sim.pair_forces().gap) elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
+    for (double h : sim.pair_forces().gap)
+      elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
     return kinetic_energy(sim.particles()) + elastic;
   };
   const double e0 = energy();

@@ -34,8 +34,7 @@ std::string Progress::line(double done, const std::string& detail) const {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
     return fmt::format("\r{} [{}{}] {:5.1f}% {} ETA {}   ", label_, std::string(filled, '#'),
-                       std::string(kWidth - filled, '.'), 100 * fraction, detail,
-                       clock_text(left));
+                       std::string(kWidth - filled, '.'), 100 * fraction, detail, clock_text(left));
   }
   return fmt::format("{}: {:5.1f}% {} elapsed {} ETA {}\n", label_, 100 * fraction, detail,
                      clock_text(elapsed), clock_text(left));

@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     ParticleStore particles = loose_lattice(config);
     particles.permute(cell_order(particles, 2.0 * particles.max_radius()));
     const ContactParams contact = ContactParams::from(config);
-    SizeClasses sizes{particles.min_radius(), particles.max_radius(), config.particles.density, 0.0};
+    SizeClasses sizes{particles.min_radius(), particles.max_radius(), config.particles.density,
+                      0.0};
     const StabilityLimits limits =
         choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
 
@@ -102,11 +103,12 @@ int main(int argc, char** argv) {
     const double travel = 0.5 * edge0 * (1.0 - std::exp(-config.compress.strain_max));
     const auto steps = static_cast<std::uint64_t>(std::ceil(travel / speed / limits.dt));
     if (!common.quiet)
-      fmt::print(stderr,
-                 "agglo-demo: {} spheres, d {:.3g}..{:.3g} µm, dt {:.3g} s{}, {} steps, {} threads\n",
-                 sim.particles().size(), 2e6 * sim.particles().min_radius(),
-                 2e6 * sim.particles().max_radius(), limits.dt, limits.automatic ? " (auto)" : "",
-                 steps, threads);
+      fmt::print(
+          stderr,
+          "agglo-demo: {} spheres, d {:.3g}..{:.3g} µm, dt {:.3g} s{}, {} steps, {} threads\n",
+          sim.particles().size(), 2e6 * sim.particles().min_radius(),
+          2e6 * sim.particles().max_radius(), limits.dt, limits.automatic ? " (auto)" : "", steps,
+          threads);
     app::Progress progress("agglo-demo", static_cast<double>(steps), common.quiet);
     const auto start = std::chrono::steady_clock::now();
     const std::uint64_t chunk = 200;
@@ -119,15 +121,18 @@ int main(int argc, char** argv) {
         throw RunError(fmt::format("the run diverged at step {} (kinetic energy {})", done, ke));
       progress.update(static_cast<double>(done), fmt::format("KE {:.3g} J", ke));
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     const double edge = edge0 - 2.0 * speed * sim.time();
     double solid = 0, pressure = 0;
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
       solid += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.particles().radius[i], 3);
-    for (const PlanarWall& w : sim.walls()) pressure += -dot(w.force, w.normal) / 6.0 / (edge * edge);
+    for (const PlanarWall& w : sim.walls())
+      pressure += -dot(w.force, w.normal) / 6.0 / (edge * edge);
     const std::size_t contacts = contact_count(sim.pair_forces());
-    const double particle_steps = static_cast<double>(sim.particles().size()) * static_cast<double>(steps);
+    const double particle_steps =
+        static_cast<double>(sim.particles().size()) * static_cast<double>(steps);
 
     nlohmann::json summary = {
         {"particles", sim.particles().size()},
@@ -138,22 +143,21 @@ int main(int argc, char** argv) {
         {"threads", threads},
         {"packing_fraction_box", solid / (edge * edge * edge)},
         {"wall_pressure", pressure},
-        {"contact_coordination", 2.0 * static_cast<double>(contacts) / static_cast<double>(sim.particles().size())},
+        {"contact_coordination",
+         2.0 * static_cast<double>(contacts) / static_cast<double>(sim.particles().size())},
         {"kinetic_energy", kinetic_energy(sim.particles())},
         {"pair_list_builds", sim.pairs().builds()},
     };
     nlohmann::json run = {
-        {"app", "agglo-demo"},
-        {"version", AGGLO_VERSION},
-        {"seed", config.run.seed},
-        {"threads", threads},
-        {"stability", limits.to_json()},
-        {"config_toml", to_toml(config)},
+        {"app", "agglo-demo"},           {"version", AGGLO_VERSION},
+        {"seed", config.run.seed},       {"threads", threads},
+        {"stability", limits.to_json()}, {"config_toml", to_toml(config)},
         {"wall_seconds", seconds},
     };
     const std::string out = common.out_dir;
     io::write_xyzr(out + "/particles.xyzr", sim.particles());
-    io::write_file_atomically(out + "/run.json", [&](std::ostream& s) { s << run.dump(2) << "\n"; });
+    io::write_file_atomically(out + "/run.json",
+                              [&](std::ostream& s) { s << run.dump(2) << "\n"; });
     io::write_file_atomically(out + "/summary.json",
                               [&](std::ostream& s) { s << summary.dump(2) << "\n"; });
     progress.finish(fmt::format("{:.3g} particle-steps/s", particle_steps / seconds));

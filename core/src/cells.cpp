@@ -23,8 +23,11 @@ void CellGrid::build(const ParticleStore& p, double min_cell_edge) {
 
   edge_ = min_cell_edge;
   const double max_cells = 8.0 * static_cast<double>(n) + 64.0;
-  auto count = [&](double edge, int d) { return std::max(1.0, std::floor((hi[d] - lo[d]) / edge) + 1.0); };
-  while (count(edge_, 0) * count(edge_, 1) * count(edge_, 2) > max_cells) edge_ *= 1.25;
+  auto count = [&](double edge, int d) {
+    return std::max(1.0, std::floor((hi[d] - lo[d]) / edge) + 1.0);
+  };
+  while (count(edge_, 0) * count(edge_, 1) * count(edge_, 2) > max_cells)
+    edge_ *= 1.25;
   nx_ = static_cast<int>(count(edge_, 0));
   ny_ = static_cast<int>(count(edge_, 1));
   nz_ = static_cast<int>(count(edge_, 2));
@@ -38,7 +41,8 @@ void CellGrid::build(const ParticleStore& p, double min_cell_edge) {
       coord_[3 * i + d] = std::clamp(static_cast<int>((c[d] - lo[d]) / edge_), 0, dims[d] - 1);
     ++start_[cell_index(cx(i), cy(i), cz(i)) + 1];
   }
-  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  for (std::size_t c = 1; c < start_.size(); ++c)
+    start_[c] += start_[c - 1];
   members_.resize(n);
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)

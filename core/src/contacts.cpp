@@ -11,7 +11,8 @@ void PairState::reset(std::size_t pairs) {
 
 std::vector<std::uint64_t> pair_keys(const PairList& list) {
   std::vector<std::uint64_t> keys(list.size());
-  for (std::size_t p = 0; p < list.size(); ++p) keys[p] = list.key(p);
+  for (std::size_t p = 0; p < list.size(); ++p)
+    keys[p] = list.key(p);
   return keys;
 }
 
@@ -31,7 +32,8 @@ PairState::CarryReport PairState::carry_over(const std::vector<std::uint64_t>& o
   };
   for (std::size_t b = 0; b < new_list.size(); ++b) {
     const std::uint64_t k = new_list.key(b);
-    while (a < n_old && old_keys[a] < k) drop(a++);
+    while (a < n_old && old_keys[a] < k)
+      drop(a++);
     if (a < n_old && old_keys[a] == k) {
       next.spring_x[b] = spring_x[a];
       next.spring_y[b] = spring_y[a];
@@ -41,7 +43,8 @@ PairState::CarryReport PairState::carry_over(const std::vector<std::uint64_t>& o
       ++a;
     }
   }
-  while (a < n_old) drop(a++);
+  while (a < n_old)
+    drop(a++);
   *this = std::move(next);
   return report;
 }

@@ -28,8 +28,8 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
 
     // Velocity of j relative to i at the contact point (SPEC §1).
     const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]}, wj{p.wx[j], p.wy[j], p.wz[j]};
-    const Vec3 vc = Vec3{p.vx[j] - p.vx[i], p.vy[j] - p.vy[i], p.vz[j] - p.vz[i]} -
-                    cross(rj * wj + ri * wi, n);
+    const Vec3 vc =
+        Vec3{p.vx[j] - p.vx[i], p.vy[j] - p.vy[i], p.vz[j] - p.vz[i]} - cross(rj * wj + ri * wi, n);
     const double vn = dot(vc, n);
     const Vec3 vt = vc - vn * n;
 
@@ -42,7 +42,8 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
     double fc = 0.0;
     const double vb = state.bond_volume[q];
     if (vb > 0.0) {
-      fc = capillary_force(c.kappa, std::sqrt(ri * rj), h, decay_length(c.lambda_prefactor, ri, rj, vb),
+      fc = capillary_force(c.kappa, std::sqrt(ri * rj), h,
+                           decay_length(c.lambda_prefactor, ri, rj, vb),
                            rupture_distance(c.contact_angle, vb));
     }
 
@@ -163,8 +164,9 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       p.ty[i] += torque.y;
       p.tz[i] += torque.z;
     }
-    const WallSum total = ordered_sum<WallSum>(
-        n, [&](std::size_t i) { return WallSum{wc.force_x[i], wc.force_y[i], wc.force_z[i]}; });
+    const WallSum total = ordered_sum<WallSum>(n, [&](std::size_t i) {
+      return WallSum{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
+    });
     wall.force = {total.x, total.y, total.z};
   }
 }

@@ -14,7 +14,9 @@ struct Sum3 {
     return *this;
   }
 };
-Vec3 to_vec(Sum3 s) { return {s.x, s.y, s.z}; }
+Vec3 to_vec(Sum3 s) {
+  return {s.x, s.y, s.z};
+}
 }  // namespace
 
 double kinetic_energy(const ParticleStore& p) {

@@ -1,6 +1,5 @@
 #include "agglo/neighbors.hpp"
 
-
 #include <algorithm>
 #include <cmath>
 
@@ -45,7 +44,8 @@ void PairList::build(const ParticleStore& p, double range, double skin) {
   }
 
   std::size_t total = 0;
-  for (const auto& row : rows) total += row.size();
+  for (const auto& row : rows)
+    total += row.size();
   first.resize(total);
   second.resize(total);
   std::size_t at = 0;
@@ -68,7 +68,8 @@ void PairList::build_gather(std::size_t n) {
     ++gather_start[first[q] + 1];
     ++gather_start[second[q] + 1];
   }
-  for (std::size_t i = 1; i <= n; ++i) gather_start[i] += gather_start[i - 1];
+  for (std::size_t i = 1; i <= n; ++i)
+    gather_start[i] += gather_start[i - 1];
   gather_pair.resize(2 * first.size());
   gather_side.resize(2 * first.size());
   std::vector<int> fill(gather_start.begin(), gather_start.end() - 1);

@@ -21,7 +21,8 @@ std::size_t ParticleStore::add(std::int64_t particle_id, Vec3 p, double r, doubl
   x.push_back(p.x);
   y.push_back(p.y);
   z.push_back(p.z);
-  for (auto* f : {&vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz}) f->push_back(0.0);
+  for (auto* f : {&vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz})
+    f->push_back(0.0);
   radius.push_back(r);
   inv_mass.push_back(1.0 / m);
   inv_inertia.push_back(1.0 / (0.4 * m * r * r));
@@ -56,7 +57,8 @@ namespace {
 template <class V>
 void apply_order(V& field, const std::vector<std::size_t>& order) {
   V out(field.size());
-  for (std::size_t k = 0; k < order.size(); ++k) out[k] = field[order[k]];
+  for (std::size_t k = 0; k < order.size(); ++k)
+    out[k] = field[order[k]];
   field.swap(out);
 }
 }  // namespace

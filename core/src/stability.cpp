@@ -40,7 +40,9 @@ double effective_mass(double m_i, double s, double density) {
   return m_i * m_j / (m_i + m_j);
 }
 
-std::string micro(double metres) { return fmt::format("{:.3g} µm", metres * 1e6); }
+std::string micro(double metres) {
+  return fmt::format("{:.3g} µm", metres * 1e6);
+}
 
 }  // namespace
 
@@ -105,8 +107,8 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
     throw InputError(fmt::format(
         "run.dt = {:g} s is too large: the spring limit dt <= {:g} sqrt(m*/k) gives {:.3g} s for "
         "two particles of radius {} (k = {:g} N/m). {}",
-        dt, kSpringSafety, out.dt_spring, micro(out.radius_spring),
-        out.stiffness_spring, ways_out));
+        dt, kSpringSafety, out.dt_spring, micro(out.radius_spring), out.stiffness_spring,
+        ways_out));
   }
   out.dt = dt;
   return out;
@@ -123,11 +125,11 @@ nlohmann::json StabilityLimits::to_json() const {
   j["dt_limit_spring_radius"] = radius_spring;
   j["capped_pair_classes"] = nlohmann::json::array();
   for (const CappedPairClass& k : capped) {
-    j["capped_pair_classes"].push_back({{"radius_i", k.radius_i},
-                                        {"radius_j", k.radius_j < 0 ? nlohmann::json("wall")
-                                                                    : nlohmann::json(k.radius_j)},
-                                        {"gamma_n", k.gamma_n},
-                                        {"gamma_t", k.gamma_t}});
+    j["capped_pair_classes"].push_back(
+        {{"radius_i", k.radius_i},
+         {"radius_j", k.radius_j < 0 ? nlohmann::json("wall") : nlohmann::json(k.radius_j)},
+         {"gamma_n", k.gamma_n},
+         {"gamma_t", k.gamma_t}});
   }
   return j;
 }

@@ -52,7 +52,9 @@ void Simulation::set_gravity(Vec3 gravity) {
   prime_forces();
 }
 
-void Simulation::prime_forces() { compute_forces(0.0); }
+void Simulation::prime_forces() {
+  compute_forces(0.0);
+}
 
 void Simulation::half_kick() {
   ParticleStore& p = particles_;
@@ -80,7 +82,8 @@ void Simulation::drift() {
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
   }
-  for (PlanarWall& w : walls_) w.point += dt * w.velocity;
+  for (PlanarWall& w : walls_)
+    w.point += dt * w.velocity;
 }
 
 void Simulation::step() {
@@ -88,13 +91,28 @@ void Simulation::step() {
   drift();
   if (pairs_.needs_rebuild(particles_)) rebuild_pairs();
   compute_forces(dt_);
+  if (liquid_) liquid_->after_forces(*this);
   half_kick();
   ++steps_;
   time_ = static_cast<double>(steps_) * dt_;
 }
 
+void Simulation::activate_liquid(const LiquidParams& params) {
+  liquid_ = std::make_unique<LiquidBonds>(params);
+  liquid_->activate(*this);
+  prime_forces();
+}
+
+double liquid_volume(const ParticleStore& p, double volume_ratio) {
+  double solid = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    solid += sphere_mass(p.radius[i], 1.0);
+  return volume_ratio * solid;
+}
+
 void Simulation::run(std::uint64_t steps) {
-  for (std::uint64_t s = 0; s < steps; ++s) step();
+  for (std::uint64_t s = 0; s < steps; ++s)
+    step();
 }
 
 }  // namespace agglo

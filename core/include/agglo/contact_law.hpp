@@ -2,9 +2,9 @@
 // The force laws of SPEC §2 as pure functions: no state, no threads. The pair and wall kernels call
 // these, and the unit tests check them against the equations evaluated by hand.
 //
-// Sign conventions (SPEC §1-2): h is the signed gap (h < 0 is an overlap of depth -h); n points from
-// i to j; a positive normal force is repulsive; the force on j is f_n n + f_t, the force on i its
-// opposite.
+// Sign conventions (SPEC §1-2): h is the signed gap (h < 0 is an overlap of depth -h); n points
+// from i to j; a positive normal force is repulsive; the force on j is f_n n + f_t, the force on i
+// its opposite.
 #include <algorithm>
 #include <cmath>
 
@@ -14,7 +14,9 @@
 namespace agglo {
 
 // Elastic repulsion f_e = k_n max(0, -h) (N).
-inline double normal_elastic(double k_n, double h) { return h < 0.0 ? -k_n * h : 0.0; }
+inline double normal_elastic(double k_n, double h) {
+  return h < 0.0 ? -k_n * h : 0.0;
+}
 
 // Viscous normal damping f_d = -gamma_n v_n while in contact (N); v_n > 0 is separating.
 inline double normal_damping(double gamma_n, double v_n, double h) {
@@ -27,7 +29,8 @@ inline double rupture_distance(double contact_angle, double bond_volume) {
 }
 
 // Decay length of the capillary force, eq. 4 with h(r) = r^(-1/2):
-// lambda = c_lambda r^(-1/2) sqrt(V_b / R_h), r = max(R_i/R_j, R_j/R_i), R_h = 2 R_i R_j/(R_i + R_j).
+// lambda = c_lambda r^(-1/2) sqrt(V_b / R_h), r = max(R_i/R_j, R_j/R_i), R_h = 2 R_i R_j/(R_i +
+// R_j).
 inline double decay_length(double lambda_prefactor, double r_i, double r_j, double bond_volume) {
   const double size_ratio = std::max(r_i / r_j, r_j / r_i);
   const double harmonic_radius = 2.0 * r_i * r_j / (r_i + r_j);
@@ -71,8 +74,8 @@ inline Vec3 spring_onto_tangent_plane(Vec3 spring, Vec3 n) {
 }
 
 struct TangentialForce {
-  Vec3 force;       // f_t on j (N)
-  Vec3 spring;      // xi after the Coulomb reset (m)
+  Vec3 force;   // f_t on j (N)
+  Vec3 spring;  // xi after the Coulomb reset (m)
   bool sliding = false;
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // Per-pair state that must outlive a pair-list rebuild: the tangential spring xi and the liquid
-// bond volume. It is stored alongside the pair list (entry p belongs to pair p) and carried to a new
-// list by a sorted merge of pair keys, O(pairs).
+// bond volume. It is stored alongside the pair list (entry p belongs to pair p) and carried to a
+// new list by a sorted merge of pair keys, O(pairs).
 #include <cstddef>
 #include <cstdint>
 #include <vector>

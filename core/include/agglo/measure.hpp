@@ -1,10 +1,10 @@
 #pragma once
-// Whole-scene measures that observers and tests read: energies, momenta, contact counts. Every sum is
-// an ordered_sum, so the numbers are the same for any thread count.
+// Whole-scene measures that observers and tests read: energies, momenta, contact counts. Every sum
+// is an ordered_sum, so the numbers are the same for any thread count.
 #include <cstddef>
 
-#include "agglo/particles.hpp"
 #include "agglo/forces.hpp"
+#include "agglo/particles.hpp"
 #include "agglo/vec3.hpp"
 
 namespace agglo {

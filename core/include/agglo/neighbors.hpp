@@ -1,7 +1,8 @@
 #pragma once
-// The Verlet pair list: every pair i < j whose surfaces are closer than range + skin, as a half list
-// in CSR layout sorted by (i, j), plus the per-particle gather list the force sum walks. Rebuilt when
-// a particle has moved more than skin/2 since the last build, so no pair within `range` is missed.
+// The Verlet pair list: every pair i < j whose surfaces are closer than range + skin, as a half
+// list in CSR layout sorted by (i, j), plus the per-particle gather list the force sum walks.
+// Rebuilt when a particle has moved more than skin/2 since the last build, so no pair within
+// `range` is missed.
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -34,15 +34,15 @@ class ParticleStore {
   // Reorders every field by `order` (new index k holds old particle order[k]).
   void permute(const std::vector<std::size_t>& order);
 
-  AlignedVector<double> x, y, z;     // position (m)
-  AlignedVector<double> vx, vy, vz;  // velocity (m/s)
-  AlignedVector<double> wx, wy, wz;  // angular velocity (rad/s)
-  AlignedVector<double> fx, fy, fz;  // force (N)
-  AlignedVector<double> tx, ty, tz;  // torque (N m)
-  AlignedVector<double> radius;      // (m)
-  AlignedVector<double> inv_mass;    // (1/kg)
-  AlignedVector<double> inv_inertia; // 1 / (2/5 m R^2) (1/(kg m^2))
-  AlignedVector<std::int64_t> id;    // the particle's name in files; stable under reordering
+  AlignedVector<double> x, y, z;      // position (m)
+  AlignedVector<double> vx, vy, vz;   // velocity (m/s)
+  AlignedVector<double> wx, wy, wz;   // angular velocity (rad/s)
+  AlignedVector<double> fx, fy, fz;   // force (N)
+  AlignedVector<double> tx, ty, tz;   // torque (N m)
+  AlignedVector<double> radius;       // (m)
+  AlignedVector<double> inv_mass;     // (1/kg)
+  AlignedVector<double> inv_inertia;  // 1 / (2/5 m R^2) (1/(kg m^2))
+  AlignedVector<std::int64_t> id;     // the particle's name in files; stable under reordering
 };
 
 // Mass of a sphere of radius r (m) and density rho (kg/m^3).

@@ -18,11 +18,13 @@ T ordered_sum(std::size_t n, Term term) {
   for (std::size_t b = 0; b < blocks; ++b) {
     T s{};
     const std::size_t end = std::min(n, (b + 1) * kReduceBlock);
-    for (std::size_t i = b * kReduceBlock; i < end; ++i) s += term(i);
+    for (std::size_t i = b * kReduceBlock; i < end; ++i)
+      s += term(i);
     partial[b] = s;
   }
   T total{};
-  for (const T& s : partial) total += s;
+  for (const T& s : partial)
+    total += s;
   return total;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The time-step limits of SPEC §2, computed before the first step over every pair of sizes that can
-// occur, and the choice of dt: the requested one if it is stable, else a refusal that names the limit,
-// the particle size that sets it and the ways out; or, with dt = "auto", the largest safe step.
+// occur, and the choice of dt: the requested one if it is stable, else a refusal that names the
+// limit, the particle size that sets it and the ways out; or, with dt = "auto", the largest safe
+// step.
 //
 // Two limits:
 //  - damping: explicit integration of the dashpots is stable while dt * sum(gamma)/m < 2 for every
@@ -42,14 +43,14 @@ struct CappedPairClass {
 };
 
 struct StabilityLimits {
-  double dt_damping = 0;      // strict bound (s)
-  double radius_damping = 0;  // radius of the particle that sets it (m)
-  int contacts_damping = 0;   // contacts assumed on that particle
-  double dt_spring = 0;       // (s)
-  double radius_spring = 0;   // (m)
+  double dt_damping = 0;        // strict bound (s)
+  double radius_damping = 0;    // radius of the particle that sets it (m)
+  int contacts_damping = 0;     // contacts assumed on that particle
+  double dt_spring = 0;         // (s)
+  double radius_spring = 0;     // (m)
   double stiffness_spring = 0;  // k of the spring limit (N/m)
-  double dt = 0;              // the step taken (s)
-  bool automatic = false;     // dt = "auto"
+  double dt = 0;                // the step taken (s)
+  bool automatic = false;       // dt = "auto"
   std::vector<CappedPairClass> capped;
   nlohmann::json to_json() const;
 };

@@ -8,12 +8,13 @@
 // Particles keep their index for the whole run (order them once, e.g. by cell_order(), before the
 // Simulation is built): pair keys and the contact state they carry rely on it.
 #include <cstdint>
-#include <functional>
+#include <memory>
 #include <vector>
 
 #include "agglo/contact_params.hpp"
 #include "agglo/contacts.hpp"
 #include "agglo/forces.hpp"
+#include "agglo/liquid.hpp"
 #include "agglo/neighbors.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/walls.hpp"
@@ -36,6 +37,13 @@ class Simulation {
   // A uniform body acceleration (m/s^2); none by default (SPEC §2: 1e-5 of the capillary force).
   void set_gravity(Vec3 gravity);
   Vec3 gravity() const { return gravity_; }
+
+  // Puts the liquid on: distributes V_L over the pairs (SPEC §3) and from then on updates the
+  // bonds after every force phase. Activation is explicit: the compression app calls it once the
+  // granule is in place.
+  void activate_liquid(const LiquidParams& params);
+  LiquidBonds* liquid() { return liquid_.get(); }
+  const LiquidBonds* liquid() const { return liquid_.get(); }
 
   void step();
   void run(std::uint64_t steps);
@@ -81,6 +89,10 @@ class Simulation {
   PairList pairs_;
   PairState state_;
   PairForces pair_forces_;
+  std::unique_ptr<LiquidBonds> liquid_;
 };
+
+// V_L = ratio x the particles' solid volume (m^3).
+double liquid_volume(const ParticleStore& particles, double volume_ratio);
 
 }  // namespace agglo

@@ -1,6 +1,6 @@
 #pragma once
-// Planar walls (platens, box walls): a plane moving with a prescribed velocity. Particles meet a wall
-// as a partner of infinite mass and radius, with the contact laws of SPEC §2 (dry: no liquid).
+// Planar walls (platens, box walls): a plane moving with a prescribed velocity. Particles meet a
+// wall as a partner of infinite mass and radius, with the contact laws of SPEC §2 (dry: no liquid).
 #include <string>
 
 #include "agglo/aligned.hpp"
@@ -10,11 +10,11 @@ namespace agglo {
 
 struct PlanarWall {
   std::string name;
-  Vec3 point;          // a point of the plane (m)
-  Vec3 normal;         // unit normal, pointing towards the particles
-  Vec3 velocity;       // prescribed velocity (m/s)
-  double friction = 0; // Coulomb coefficient at this wall
-  Vec3 force;          // force the particles exert on the wall at the last evaluation (N)
+  Vec3 point;           // a point of the plane (m)
+  Vec3 normal;          // unit normal, pointing towards the particles
+  Vec3 velocity;        // prescribed velocity (m/s)
+  double friction = 0;  // Coulomb coefficient at this wall
+  Vec3 force;           // force the particles exert on the wall at the last evaluation (N)
 
   // Signed gap between the wall and a sphere (m): negative when overlapping.
   double gap(Vec3 centre, double radius) const { return dot(centre - point, normal) - radius; }

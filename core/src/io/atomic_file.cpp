@@ -14,7 +14,8 @@
 
 namespace agglo::io {
 
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& fill) {
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
   const std::string temporary = fmt::format("{}.tmp.{}", path, ::getpid());

@@ -59,13 +59,14 @@ ParticleStore read_xyzr(const std::string& path, double density) {
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream words(line);
     std::vector<std::string> w;
-    for (std::string s; words >> s;) w.push_back(s);
+    for (std::string s; words >> s;)
+      w.push_back(s);
     if (w.size() < 5)
       throw InputError(fmt::format("{}:{}: missing column '{}' (expected: id x y z radius)", path,
                                    number, columns[w.size()]));
     if (w.size() > 5)
-      throw InputError(fmt::format("{}:{}: {} columns, expected 5 (id x y z radius)", path, number,
-                                   w.size()));
+      throw InputError(
+          fmt::format("{}:{}: {} columns, expected 5 (id x y z radius)", path, number, w.size()));
     long long id = 0;
     if (!parse_id(w[0], id))
       throw InputError(fmt::format("{}:{}: id '{}' is not an integer", path, number, w[0]));

@@ -1,0 +1,85 @@
+#pragma once
+// Liquid bonds (SPEC §3): which pairs hold a capillary bridge and how much liquid each holds, in
+// the two modes "uniform" and "local", with the exact volume audit
+//   sum of bond volumes + sum of free liquid on particles = V_L.
+//
+// The bond volumes live in the pair state (PairState::bond_volume), so they travel with the pairs
+// across rebuilds; the free liquid lives here, one value a particle. The update runs after the
+// force phase of a step, on the gaps that phase has just computed, and decides the bonds the next
+// force evaluation sees (a lag of one step, O(dt), that saves a second pass over the pairs).
+//
+// The pair list always covers the longest rupture distance a bond can have: after each update the
+// largest h_max in use is compared with the list's range and the range is widened (and the list
+// rebuilt) before any bond could be missed.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "agglo/aligned.hpp"
+#include "agglo/config.hpp"
+
+namespace agglo {
+
+class Simulation;
+
+struct LiquidParams {
+  LiquidMode mode = LiquidMode::uniform;
+  double total_volume = 0;   // V_L (m^3)
+  int update_every = 1;      // steps between updates
+  double contact_angle = 0;  // theta (rad), for h_max
+};
+
+struct LiquidCounters {
+  std::size_t bonds = 0;            // pairs holding liquid
+  std::size_t contacts = 0;         // pairs with h < 0
+  std::uint64_t formed = 0;         // bonds formed since activation
+  std::uint64_t broken = 0;         // bonds broken since activation
+  double wet_coordination = 0;      // 2 bonds / particles
+  double contact_coordination = 0;  // 2 contacts / particles
+};
+
+// The uniform fixed point (SPEC §3) on gaps sorted ascending: the largest N such that the N
+// smallest gaps are all < h_max(V_L / N). A tie is never split: pairs at the same gap are bonded
+// together or not at all, so the result does not depend on how equal gaps are ordered.
+// Returns N (0 when no gap qualifies).
+std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double total_volume,
+                               double contact_angle);
+
+class LiquidBonds {
+ public:
+  explicit LiquidBonds(LiquidParams params);
+
+  // Distributes V_L over the pairs by the uniform rule (both modes start so), no free liquid.
+  void activate(Simulation& sim);
+  // Called by the stepper after each force phase.
+  void after_forces(Simulation& sim);
+
+  // |sum of bonds + sum of free liquid - V_L| / V_L now; also folds it into max_audit_error().
+  double audit(const Simulation& sim);
+  double max_audit_error() const { return max_audit_error_; }
+  // Sum of bond volumes + free liquid (m^3).
+  double liquid_total(const Simulation& sim) const;
+
+  LiquidCounters counters(const Simulation& sim) const;
+  const AlignedVector<double>& free_liquid() const { return free_; }
+  const LiquidParams& params() const { return params_; }
+  // Longest rupture distance among the bonds (m).
+  double longest_rupture_distance(const Simulation& sim) const;
+
+ private:
+  void update_uniform(Simulation& sim);
+  void update_local(Simulation& sim);
+  // Widens the pair list's range to cover h_max of volume `largest_bond` if it does not yet;
+  // returns true when it had to (the caller then decides again on the new list).
+  bool ensure_range(Simulation& sim, double largest_bond);
+
+  LiquidParams params_;
+  AlignedVector<double> free_;      // free liquid held on each particle (m^3)
+  std::vector<int> order_;          // pairs sorted by (gap, index), kept nearly sorted
+  std::uint64_t order_builds_ = 0;  // pair-list build the order belongs to
+  std::uint64_t formed_ = 0, broken_ = 0;
+  double max_audit_error_ = 0;
+  std::uint64_t updates_ = 0;
+};
+
+}  // namespace agglo

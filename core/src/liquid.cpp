@@ -1,0 +1,242 @@
+#include "agglo/liquid.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "agglo/contact_law.hpp"
+#include "agglo/errors.hpp"
+#include "agglo/reduce.hpp"
+#include "agglo/stepper.hpp"
+
+namespace agglo {
+
+namespace {
+
+// gap < h_max(V) without a cube root: (gap / (1 + theta/2))^3 < V, always true in contact.
+bool within_rupture_distance(double gap, double volume, double contact_angle) {
+  if (gap <= 0.0) return true;
+  const double g = gap / (1.0 + 0.5 * contact_angle);
+  return g * g * g < volume;
+}
+
+// The pairs sorted by (gap, index). Gaps move little from one step to the next, so an insertion
+// sort of the last order costs about one pass; after a rebuild the pairs are new and sorted anew.
+void sort_by_gap(std::vector<int>& order, const AlignedVector<double>& gap, bool fresh) {
+  const auto less = [&](int a, int b) { return gap[a] < gap[b] || (gap[a] == gap[b] && a < b); };
+  if (fresh) {
+    order.resize(gap.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), less);
+    return;
+  }
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const int item = order[k];
+    std::size_t m = k;
+    while (m > 0 && less(item, order[m - 1])) {
+      order[m] = order[m - 1];
+      --m;
+    }
+    order[m] = item;
+  }
+}
+
+}  // namespace
+
+std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_volume,
+                               double contact_angle) {
+  if (!(total_volume > 0.0) || gaps.empty()) return 0;
+  // N (g_N / (1 + theta/2))^3 < V_L holds for N = 1..N1 and fails beyond: g_N rises with N.
+  const auto holds = [&](std::size_t n) {
+    return within_rupture_distance(gaps[n - 1], total_volume / static_cast<double>(n),
+                                   contact_angle);
+  };
+  std::size_t lo = 0, hi = gaps.size();  // holds(lo) (or lo = 0); find the largest
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo + 1) / 2;
+    if (holds(mid))
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  // Never split a tie: fewer bonds only lengthen h_max, so the smaller set still qualifies.
+  while (lo > 0 && lo < gaps.size() && gaps[lo - 1] == gaps[lo])
+    --lo;
+  return lo;
+}
+
+LiquidBonds::LiquidBonds(LiquidParams params) : params_(params) {
+  if (!(params.total_volume >= 0.0))
+    throw InputError("liquid: the total liquid volume must be >= 0");
+  if (params.update_every < 1) throw InputError("liquid.update_every must be >= 1");
+}
+
+void LiquidBonds::activate(Simulation& sim) {
+  free_.assign(sim.particles().size(), 0.0);
+  formed_ = broken_ = 0;
+  order_builds_ = 0;
+  update_uniform(sim);
+  formed_ = 0;  // the bonds made at activation are the starting set, not "formed"
+  audit(sim);
+}
+
+void LiquidBonds::after_forces(Simulation& sim) {
+  ++updates_;
+  if (updates_ % static_cast<std::uint64_t>(params_.update_every) == 0) {
+    if (params_.mode == LiquidMode::uniform)
+      update_uniform(sim);
+    else
+      update_local(sim);
+  }
+#ifndef NDEBUG
+  if (audit(sim) > 1e-10)
+    throw RunError(fmt::format("liquid audit failed at step {}: relative error {:.3g}",
+                               sim.steps_done(), audit(sim)));
+#endif
+}
+
+bool LiquidBonds::ensure_range(Simulation& sim, double largest_bond) {
+  if (!(largest_bond > 0.0)) return false;
+  const double needed = rupture_distance(params_.contact_angle, largest_bond);
+  if (needed <= sim.pairs().range()) return false;
+  // A margin, so that a slowly growing h_max does not rebuild the list every step.
+  sim.set_interaction_range(1.25 * needed);
+  return true;
+}
+
+void LiquidBonds::update_uniform(Simulation& sim) {
+  for (;;) {
+    const AlignedVector<double>& gap = sim.pair_forces().gap;
+    const bool fresh = order_builds_ != sim.pairs().builds() || order_.size() != gap.size();
+    sort_by_gap(order_, gap, fresh);
+    order_builds_ = sim.pairs().builds();
+    std::vector<double> sorted(order_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k)
+      sorted[k] = gap[order_[k]];
+    const std::size_t bonds =
+        uniform_bond_count(sorted, params_.total_volume, params_.contact_angle);
+    const double volume =
+        params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
+    // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
+    if (ensure_range(sim, volume)) continue;
+
+    AlignedVector<double>& v = sim.pair_state().bond_volume;
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      const int p = order_[k];
+      const bool bonded = k < bonds;
+      if (bonded && v[p] == 0.0) ++formed_;
+      if (!bonded && v[p] > 0.0) ++broken_;
+      v[p] = bonded ? volume : 0.0;
+    }
+    // With no pair close enough the liquid stays on the particles as films.
+    const double film = bonds == 0 && !free_.empty()
+                            ? params_.total_volume / static_cast<double>(free_.size())
+                            : 0.0;
+    std::fill(free_.begin(), free_.end(), film);
+    return;
+  }
+}
+
+void LiquidBonds::update_local(Simulation& sim) {
+  const PairList& pairs = sim.pairs();
+  const AlignedVector<double>& gap = sim.pair_forces().gap;
+  const AlignedVector<double>& radius = sim.particles().radius;
+  AlignedVector<double>& v = sim.pair_state().bond_volume;
+  const std::size_t m = pairs.size();
+
+  // Ruptures: every bond past its h_max breaks at once, then the volumes are handed out in pair
+  // order (= key order), so the result does not depend on threads.
+  std::vector<std::pair<int, double>> ruptured;
+  for (std::size_t p = 0; p < m; ++p)
+    if (v[p] > 0.0 && !within_rupture_distance(gap[p], v[p], params_.contact_angle))
+      ruptured.emplace_back(static_cast<int>(p), v[p]);
+  for (const auto& [p, volume] : ruptured)
+    v[p] = 0.0;
+  broken_ += ruptured.size();
+
+  // A share goes equally to the particle's remaining bonds, the last taking the remainder so the
+  // split adds up exactly; with no bond left it stays on the particle as free liquid.
+  const auto give = [&](int i, double share) {
+    int remaining = 0;
+    for (int e = pairs.gather_start[i]; e < pairs.gather_start[i + 1]; ++e)
+      remaining += v[pairs.gather_pair[e]] > 0.0;
+    if (remaining == 0) {
+      free_[i] += share;
+      return;
+    }
+    const double each = share / remaining;
+    double given = 0.0;
+    int seen = 0;
+    for (int e = pairs.gather_start[i]; e < pairs.gather_start[i + 1]; ++e) {
+      const int q = pairs.gather_pair[e];
+      if (!(v[q] > 0.0)) continue;
+      const double part = ++seen == remaining ? share - given : each;
+      v[q] += part;
+      given += part;
+    }
+  };
+  for (const auto& [p, volume] : ruptured) {
+    const int i = pairs.first[p], j = pairs.second[p];
+    const double share_i = volume * radius[i] / (radius[i] + radius[j]);
+    give(i, share_i);
+    give(j, volume - share_i);
+  }
+
+  // Formation: two particles that touch take the free liquid of both, if they hold any.
+  double largest = 0.0;
+  for (std::size_t p = 0; p < m; ++p) {
+    if (v[p] == 0.0 && gap[p] <= 0.0) {
+      const int i = pairs.first[p], j = pairs.second[p];
+      const double volume = free_[i] + free_[j];
+      if (volume > 0.0) {
+        v[p] = volume;
+        free_[i] = free_[j] = 0.0;
+        ++formed_;
+      }
+    }
+    largest = std::max(largest, v[p]);
+  }
+  ensure_range(sim, largest);
+}
+
+double LiquidBonds::liquid_total(const Simulation& sim) const {
+  const AlignedVector<double>& v = sim.pair_state().bond_volume;
+  return ordered_sum<double>(v.size(), [&](std::size_t p) { return v[p]; }) +
+         ordered_sum<double>(free_.size(), [&](std::size_t i) { return free_[i]; });
+}
+
+double LiquidBonds::audit(const Simulation& sim) {
+  const double total = liquid_total(sim);
+  const double scale = params_.total_volume > 0.0 ? params_.total_volume : 1.0;
+  const double error = std::abs(total - params_.total_volume) / scale;
+  max_audit_error_ = std::max(max_audit_error_, std::isfinite(error) ? error : INFINITY);
+  return error;
+}
+
+LiquidCounters LiquidBonds::counters(const Simulation& sim) const {
+  LiquidCounters c;
+  const AlignedVector<double>& v = sim.pair_state().bond_volume;
+  const AlignedVector<double>& gap = sim.pair_forces().gap;
+  c.bonds =
+      ordered_sum<std::size_t>(v.size(), [&](std::size_t p) -> std::size_t { return v[p] > 0.0; });
+  c.contacts = ordered_sum<std::size_t>(gap.size(),
+                                        [&](std::size_t p) -> std::size_t { return gap[p] < 0.0; });
+  c.formed = formed_;
+  c.broken = broken_;
+  const double n = static_cast<double>(std::max<std::size_t>(sim.particles().size(), 1));
+  c.wet_coordination = 2.0 * static_cast<double>(c.bonds) / n;
+  c.contact_coordination = 2.0 * static_cast<double>(c.contacts) / n;
+  return c;
+}
+
+double LiquidBonds::longest_rupture_distance(const Simulation& sim) const {
+  const AlignedVector<double>& v = sim.pair_state().bond_volume;
+  double largest = 0.0;
+  for (double x : v)
+    largest = std::max(largest, x);
+  return largest > 0.0 ? rupture_distance(params_.contact_angle, largest) : 0.0;
+}
+
+}  // namespace agglo
