@@ -10,5 +10,16 @@ foreach(dir ${AGGLO_APP_DIRS})
     file(GLOB app_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(agglo-${name} ${app_sources})
     target_link_libraries(agglo-${name} PRIVATE agglo_app_common)
+    set_property(GLOBAL APPEND PROPERTY AGGLO_APPS agglo-${name})
   endif()
 endforeach()
+
+# agglo-render draws with VTK; vtk_module_autoinit registers the OpenGL and FreeType back ends
+# behind VTK's abstract render window and text classes.
+if(TARGET agglo-render)
+  set(AGGLO_RENDER_VTK VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOImage
+      VTK::FiltersCore VTK::FiltersSources VTK::RenderingCore VTK::RenderingOpenGL2
+      VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle)
+  target_link_libraries(agglo-render PRIVATE ${AGGLO_RENDER_VTK})
+  vtk_module_autoinit(TARGETS agglo-render MODULES ${AGGLO_RENDER_VTK})
+endif()

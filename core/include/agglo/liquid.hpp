@@ -21,6 +21,7 @@
 namespace agglo {
 
 class Simulation;
+struct SimulationCodec;
 
 struct LiquidParams {
   LiquidMode mode = LiquidMode::uniform;
@@ -80,6 +81,7 @@ class LiquidBonds {
   std::uint64_t formed_ = 0, broken_ = 0;
   double max_audit_error_ = 0;
   std::uint64_t updates_ = 0;
+  friend struct SimulationCodec;
 };
 
 }  // namespace agglo

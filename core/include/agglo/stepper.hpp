@@ -21,6 +21,11 @@
 
 namespace agglo {
 
+namespace io {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace io
+
 class Simulation {
  public:
   // `skin` (m) is the Verlet skin of the pair list; a tenth of the smallest diameter is a good
@@ -71,6 +76,11 @@ class Simulation {
 
   static double default_skin(const ParticleStore& particles);
 
+  // The complete state (particles, walls and their contacts, pair state, liquid, clock) for a
+  // checkpoint; a loaded Simulation continues bitwise as the saved one would have.
+  void save(io::BinaryWriter& out) const;
+  static std::unique_ptr<Simulation> load(io::BinaryReader& in);
+
  private:
   void half_kick();
   void drift();
@@ -90,6 +100,7 @@ class Simulation {
   PairState state_;
   PairForces pair_forces_;
   std::unique_ptr<LiquidBonds> liquid_;
+  friend struct SimulationCodec;
 };
 
 // V_L = ratio x the particles' solid volume (m^3).

@@ -1,0 +1,155 @@
+// agglo-compress: the diametrical compression of one wet granule (SPEC §4.3-4.4).
+//   agglo-compress --granule granule.xyzr --config ... --out DIR
+//   agglo-compress --resume DIR            (continues from DIR/checkpoint/, bitwise)
+// Writes run.json, series.csv, summary.json, final.xyzr and checkpoint/ into DIR. SIGINT/SIGTERM
+// write a checkpoint and exit with 130/143.
+#include <omp.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "agglo/compression.hpp"
+#include "agglo/errors.hpp"
+#include "agglo/io/atomic_file.hpp"
+#include "agglo/io/checkpoint.hpp"
+#include "agglo/io/xyzr.hpp"
+#include "cli.hpp"
+#include "progress.hpp"
+
+using namespace agglo;
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) {
+  g_signal = s;
+}
+
+constexpr const char* kKind = "agglo-compress";
+
+std::string checkpoint_path(const std::string& dir) {
+  return dir + "/checkpoint/state.ckpt";
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  io::write_file_atomically(path, [&](std::ostream& s) { s << j.dump(2) << "\n"; });
+}
+
+void write_series(const std::string& dir, const CompressionTest& test) {
+  io::write_file_atomically(dir + "/series.csv", [&](std::ostream& s) {
+    s << series_header() << "\n";
+    for (const SeriesRow& r : test.series())
+      s << series_line(r) << "\n";
+  });
+}
+
+nlohmann::json run_json(const CompressionTest& test, int threads) {
+  return {{"app", kKind},
+          {"version", AGGLO_VERSION},
+          {"seed", test.config().run.seed},
+          {"threads", threads},
+          {"particles", test.simulation().particles().size()},
+          {"wall_seconds", test.wall_seconds()},
+          {"protocol", test.protocol_json()},
+          {"config_toml", to_toml(test.config())}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"agglo-compress: crushes a wet granule between two platens (SPEC §4.3)"};
+  app::CommonOptions common;
+  common.out_dir = "out/compress";
+  std::string granule_file, resume_dir;
+  cli.add_option("--granule", granule_file, "granule particle set (.xyzr) to compress");
+  cli.add_option("--resume", resume_dir, "continue the run in DIR from its last checkpoint");
+  app::add_common_options(cli, common);
+  return app::run_app("compress", argc, argv, cli, [&]() -> int {
+    std::unique_ptr<CompressionTest> test;
+    std::string out = common.out_dir;
+    if (!resume_dir.empty()) {
+      if (!granule_file.empty()) throw InputError("--resume and --granule exclude each other");
+      out = resume_dir;
+      const std::string path = checkpoint_path(out);
+      test = CompressionTest::load(io::read_checkpoint(path, kKind), "checkpoint " + path);
+    } else {
+      if (granule_file.empty()) throw InputError("--granule FILE is required (or --resume DIR)");
+      const Config config = app::resolve_config(common);
+      ParticleStore granule = io::read_xyzr(granule_file, config.particles.density);
+      test = std::make_unique<CompressionTest>(config, std::move(granule));
+    }
+    const Config& config = test->config();
+    int threads = config.run.threads;
+    if (common.threads) threads = *common.threads;
+    if (threads > 0) omp_set_num_threads(threads);
+    threads = omp_get_max_threads();
+    std::filesystem::create_directories(out + "/checkpoint");
+    write_json(out + "/run.json", run_json(*test, threads));
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const Simulation& sim = test->simulation();
+    const auto every_row = static_cast<std::uint64_t>(config.compress.output_every);
+    const auto every_checkpoint = static_cast<std::uint64_t>(config.run.checkpoint_every);
+    app::Progress progress("agglo-compress", config.compress.strain_max, common.quiet);
+    auto clock = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+      const auto now = std::chrono::steady_clock::now();
+      const double s = std::chrono::duration<double>(now - clock).count();
+      clock = now;
+      return s;
+    };
+    const auto checkpoint = [&] {
+      test->add_wall_seconds(elapsed());
+      write_series(out, *test);
+      io::write_checkpoint(checkpoint_path(out), kKind, test->save());
+    };
+    std::size_t rows_written = test->series().size();
+    std::uint64_t last_steps = sim.steps_done();
+    auto rate_clock = std::chrono::steady_clock::now();
+    while (!test->advance(std::min<std::uint64_t>(every_row, 200))) {
+      const std::uint64_t steps = sim.steps_done();
+      if (every_checkpoint > 0 && steps / every_checkpoint != last_steps / every_checkpoint)
+        checkpoint();
+      if (test->series().size() != rows_written) {
+        write_series(out, *test);
+        rows_written = test->series().size();
+      }
+      if (g_signal != 0) {
+        checkpoint();
+        const int code = g_signal == SIGINT ? 130 : 143;
+        if (!common.quiet)
+          fmt::print(stderr, "\nagglo-compress: interrupted at step {}; resume with --resume {}\n",
+                     steps, out);
+        return code;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - rate_clock).count();
+      const double rate = dt > 0 ? static_cast<double>(steps - last_steps) / dt : 0.0;
+      rate_clock = now;
+      last_steps = steps;
+      const SeriesRow& row = test->series().empty() ? SeriesRow{} : test->series().back();
+      progress.update(test->strain(),
+                      test->phase() == CompressionTest::Phase::relax
+                          ? fmt::format("relaxing, step {} ({:.0f} steps/s)", steps, rate)
+                          : fmt::format("strain {:.4f} stress/sigma_c {:.3f} ({:.0f} steps/s)",
+                                        test->strain(), row.stress_ratio, rate));
+    }
+    checkpoint();
+    io::write_xyzr(out + "/final.xyzr", sim.particles());
+    nlohmann::json summary = test->summary_json();
+    summary["threads"] = threads;
+    write_json(out + "/summary.json", summary);
+    write_json(out + "/run.json", run_json(*test, threads));
+    progress.finish(fmt::format(
+        "peak sigma/sigma_c {:.4g} at strain {:.4g}{}", summary["peak_stress_ratio"].get<double>(),
+        summary["peak_strain"].get<double>(),
+        summary["peak_found"].get<bool>() ? "" : " (no peak: still rising)"));
+    if (!common.quiet)
+      fmt::print("results in {}/ (summary.json, series.csv, run.json, final.xyzr)\n", out);
+    return 0;
+  });
+}

@@ -1,0 +1,27 @@
+#pragma once
+// The peak of a stress-strain curve (SPEC §4.4): the maximum of the curve smoothed by a centred
+// moving average, reported only when it is a real interior maximum.
+#include <cstddef>
+#include <vector>
+
+namespace agglo {
+
+struct Peak {
+  bool found = false;     // an interior maximum, with the smoothed curve falling after it
+  std::size_t index = 0;  // row of the smoothed maximum
+  double value = 0;       // smoothed maximum
+  double strain = 0;      // strain at that row
+};
+
+// Window: the centred average over 2k+1 rows, k = max(2, rows / 100) (about 1 % of the strain
+// range on each side), shrinking at the ends. The maximum counts as a peak when it lies before
+// the last k rows and the smoothed curve ends at least `drop` (default 2 %) below it; a curve still
+// rising at the end, or a plateau, has no peak (found = false, index/value/strain of the maximum).
+Peak find_peak(const std::vector<double>& strain, const std::vector<double>& stress,
+               double drop = 0.02);
+
+// The centred moving average used above (exposed for tests and plots).
+std::vector<double> smooth(const std::vector<double>& values, std::size_t half_window);
+std::size_t peak_half_window(std::size_t rows);
+
+}  // namespace agglo

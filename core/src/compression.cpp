@@ -1,0 +1,332 @@
+#include "agglo/compression.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "agglo/cells.hpp"
+#include "agglo/errors.hpp"
+#include "agglo/io/binary.hpp"
+#include "agglo/measure.hpp"
+#include "agglo/peak.hpp"
+#include "agglo/stress.hpp"
+
+namespace agglo {
+
+namespace {
+
+constexpr std::uint32_t kProtocolTag = 0x41435031;  // "ACP1"
+constexpr std::uint64_t kRelaxCheckEvery = 100;
+constexpr double kRelaxEnergyFraction = 1e-4;
+
+double lowest_surface(const ParticleStore& p) {
+  double z = INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    z = std::min(z, p.z[i] - p.radius[i]);
+  return z;
+}
+double highest_surface(const ParticleStore& p) {
+  double z = -INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    z = std::max(z, p.z[i] + p.radius[i]);
+  return z;
+}
+
+}  // namespace
+
+std::string series_header() {
+  return "step,time,strain,gap,force_top,force_bottom,stress_wall,stress_internal,"
+         "stress_internal_sphere,stress_ratio,wet_coordination,contact_coordination,bonds,"
+         "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit";
+}
+
+std::string series_line(const SeriesRow& r) {
+  return fmt::format(
+      "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
+      "{},{},{},{:.17g},{:.17g},{:.17g}",
+      r.step, r.time, r.strain, r.gap, r.force_top, r.force_bottom, r.stress_wall,
+      r.stress_internal, r.stress_internal_sphere, r.stress_ratio, r.wet_coordination,
+      r.contact_coordination, r.bonds, r.bonds_formed, r.bonds_broken, r.kinetic_energy,
+      r.liquid_total, r.liquid_audit);
+}
+
+CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : config_(config) {
+  if (config.compress.wet_platens)
+    throw InputError(
+        "compress.wet_platens = true: wet platens are not supported yet (the platens are dry, SPEC "
+        "§3); set it to false");
+  if (granule.size() < 2) throw InputError("the granule needs at least 2 particles");
+  for (std::size_t i = 0; i < granule.size(); ++i) {
+    granule.set_velocity(i, {});
+    granule.set_angular_velocity(i, {});
+  }
+  granule.permute(cell_order(granule, 2.0 * granule.max_radius()));
+
+  ContactParams contact = ContactParams::from(config);
+  const double wall_friction = config.compress.wall_friction.value_or(contact.friction);
+  const SizeClasses sizes{granule.min_radius(), granule.max_radius(), config.particles.density,
+                          wall_friction};
+  limits_ = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
+
+  double sum_r = 0;
+  for (double r : granule.radius)
+    sum_r += r;
+  mean_radius_ = sum_r / static_cast<double>(granule.size());
+  liquid_volume_ = agglo::liquid_volume(granule, config.liquid.volume_ratio);
+  const double z_lo = lowest_surface(granule), z_hi = highest_surface(granule);
+
+  const double skin = Simulation::default_skin(granule);
+  sim_ = std::make_unique<Simulation>(std::move(granule), contact, limits_.dt, skin);
+  PlanarWall bottom;
+  bottom.name = "bottom";
+  bottom.point = {0, 0, z_lo};
+  bottom.normal = {0, 0, 1};
+  bottom.friction = wall_friction;
+  PlanarWall top = bottom;
+  top.name = "top";
+  top.point = {0, 0, z_hi};
+  top.normal = {0, 0, -1};
+  bottom_ = sim_->add_wall(bottom);
+  top_ = sim_->add_wall(top);
+
+  if (liquid_volume_ > 0.0) {
+    LiquidParams lp;
+    lp.mode = config.liquid.mode;
+    lp.total_volume = liquid_volume_;
+    lp.update_every = config.liquid.update_every;
+    lp.contact_angle = config.capillary.contact_angle;
+    sim_->activate_liquid(lp);
+  }
+  derive(config);
+}
+
+void CompressionTest::derive(const Config& config) {
+  const double kappa_r = config.capillary.kappa_value() * mean_radius_;
+  relax_energy_ = kRelaxEnergyFraction * kappa_r * kappa_r / (2.0 * config.contact.k_n);
+  relax_steps_max_ = static_cast<std::uint64_t>(std::ceil(config.compress.relax_time / limits_.dt));
+  sigma_c_ = config.capillary.surface_tension / mean_radius_;
+  if (!config.compress.platen_speed && !(sigma_c_ > 0.0))
+    throw InputError(
+        "compress.inertial_number needs capillary.surface_tension > 0 (sigma_c = gamma_s / <R>); "
+        "set compress.platen_speed instead");
+}
+
+bool CompressionTest::advance(std::uint64_t steps) {
+  Simulation& sim = *sim_;
+  std::uint64_t left = steps;
+  while (left > 0 && phase_ != Phase::done) {
+    if (phase_ == Phase::relax) {
+      if (sim.steps_done() >= relax_steps_max_) {
+        start_loading();
+        continue;
+      }
+      sim.step();
+      --left;
+      if (sim.steps_done() % kRelaxCheckEvery == 0) {
+        const double per_particle =
+            kinetic_energy(sim.particles()) / static_cast<double>(sim.particles().size());
+        if (per_particle < relax_energy_) {
+          relaxed_ = true;
+          start_loading();
+        }
+      }
+      continue;
+    }
+    sim.step();
+    --left;
+    const std::uint64_t done = loading_steps_done();
+    const auto every = static_cast<std::uint64_t>(config_.compress.output_every);
+    if (done % every == 0 || done == loading_steps_) series_.push_back(measure());
+    if (done >= loading_steps_) phase_ = Phase::done;
+  }
+  return phase_ == Phase::done;
+}
+
+void CompressionTest::start_loading() {
+  Simulation& sim = *sim_;
+  const double z_lo = lowest_surface(sim.particles()), z_hi = highest_surface(sim.particles());
+  sim.walls()[bottom_].point = {0, 0, z_lo};
+  sim.walls()[top_].point = {0, 0, z_hi};
+  h0_ = z_hi - z_lo;
+  diameter_ = h0_;
+  if (config_.compress.platen_speed) {
+    platen_speed_ = *config_.compress.platen_speed;
+  } else {
+    // I = strain rate <d> sqrt(rho / sigma_c) (SPEC §4.3), strain rate = v_p / h_0.
+    const double rate = config_.compress.inertial_number /
+                        (2.0 * mean_radius_ * std::sqrt(config_.particles.density / sigma_c_));
+    platen_speed_ = rate * h0_;
+  }
+  inertial_number_ = sigma_c_ > 0.0 ? platen_speed_ / h0_ * 2.0 * mean_radius_ *
+                                          std::sqrt(config_.particles.density / sigma_c_)
+                                    : 0.0;
+  sim.walls()[top_].velocity = {0, 0, -platen_speed_};
+  const double travel = h0_ * (1.0 - std::exp(-config_.compress.strain_max));
+  loading_steps_ = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::ceil(travel / platen_speed_ / sim.dt())));
+  load_start_step_ = sim.steps_done();
+  phase_ = Phase::load;
+  if (const LiquidBonds* l = sim.liquid()) {
+    const LiquidCounters c = l->counters(sim);
+    start_wet_z_ = c.wet_coordination;
+    start_contact_z_ = c.contact_coordination;
+  } else {
+    start_contact_z_ = 2.0 * static_cast<double>(contact_count(sim.pair_forces())) /
+                       static_cast<double>(sim.particles().size());
+  }
+  series_.push_back(measure());
+}
+
+std::uint64_t CompressionTest::loading_steps_done() const {
+  return phase_ == Phase::relax ? 0 : sim_->steps_done() - load_start_step_;
+}
+
+double CompressionTest::platen_gap() const {
+  return sim_->walls()[top_].point.z - sim_->walls()[bottom_].point.z;
+}
+
+double CompressionTest::strain() const {
+  return h0_ > 0.0 ? -std::log(platen_gap() / h0_) : 0.0;
+}
+
+SeriesRow CompressionTest::measure() const {
+  const Simulation& sim = *sim_;
+  SeriesRow r;
+  r.step = sim.steps_done();
+  r.time = static_cast<double>(loading_steps_done()) * sim.dt();
+  r.gap = platen_gap();
+  r.strain = strain();
+  // Compressive loads: the particles push the top platen up and the bottom one down.
+  r.force_top = sim.walls()[top_].force.z;
+  r.force_bottom = -sim.walls()[bottom_].force.z;
+  const double area = std::numbers::pi * diameter_ * diameter_ / 4.0;
+  r.stress_wall = r.force_top / area;
+  const double moment = stress_moment(sim)(2, 2);
+  r.stress_internal = moment / (area * r.gap);
+  r.stress_internal_sphere = moment / (std::numbers::pi * std::pow(diameter_, 3) / 6.0);
+  r.stress_ratio = sigma_c_ > 0.0 ? r.stress_wall / sigma_c_ : 0.0;
+  r.kinetic_energy = kinetic_energy(sim.particles());
+  const double n = static_cast<double>(sim.particles().size());
+  if (const LiquidBonds* l = sim.liquid()) {
+    const LiquidCounters c = l->counters(sim);
+    r.wet_coordination = c.wet_coordination;
+    r.contact_coordination = c.contact_coordination;
+    r.bonds = c.bonds;
+    r.bonds_formed = c.formed;
+    r.bonds_broken = c.broken;
+    r.liquid_total = l->liquid_total(sim);
+    r.liquid_audit = std::abs(r.liquid_total - liquid_volume_) / liquid_volume_;
+  } else {
+    r.contact_coordination = 2.0 * static_cast<double>(contact_count(sim.pair_forces())) / n;
+  }
+  return r;
+}
+
+nlohmann::json CompressionTest::protocol_json() const {
+  return {{"initial_gap", h0_},
+          {"diameter", diameter_},
+          {"platen_speed", platen_speed_},
+          {"inertial_number", inertial_number_},
+          {"strain_rate", h0_ > 0 ? platen_speed_ / h0_ : 0.0},
+          {"loading_steps", loading_steps_},
+          {"relax_steps", load_start_step_},
+          {"relax_converged", relaxed_},
+          {"relax_energy_threshold_per_particle", relax_energy_},
+          {"sigma_c", sigma_c_},
+          {"mean_radius", mean_radius_},
+          {"liquid_volume", liquid_volume_},
+          {"stability", limits_.to_json()},
+          {"peak_smoothing_half_window_rows", peak_half_window(series_.size())}};
+}
+
+nlohmann::json CompressionTest::summary_json() const {
+  std::vector<double> strain, stress;
+  for (const SeriesRow& r : series_) {
+    strain.push_back(r.strain);
+    stress.push_back(r.stress_wall);
+  }
+  const Peak peak = find_peak(strain, stress);
+  const Simulation& sim = *sim_;
+  const double particle_steps =
+      static_cast<double>(sim.particles().size()) * static_cast<double>(sim.steps_done());
+  const LiquidBonds* l = sim.liquid();
+  return {{"peak_found", peak.found},
+          {"peak_stress", peak.value},
+          {"peak_stress_ratio", sigma_c_ > 0.0 ? peak.value / sigma_c_ : 0.0},
+          {"peak_strain", peak.strain},
+          {"sigma_c", sigma_c_},
+          {"packing_fraction", start_phi_},
+          {"wet_coordination", start_wet_z_},
+          {"contact_coordination", start_contact_z_},
+          {"particles", sim.particles().size()},
+          {"diameter", diameter_},
+          {"mean_radius", mean_radius_},
+          {"liquid_volume", liquid_volume_},
+          {"liquid_audit_max_rel_error", l ? l->max_audit_error() : 0.0},
+          {"inertial_number", inertial_number_},
+          {"platen_speed", platen_speed_},
+          {"dt", sim.dt()},
+          {"steps", sim.steps_done()},
+          {"wall_seconds", wall_seconds_},
+          {"particle_steps_per_second", wall_seconds_ > 0 ? particle_steps / wall_seconds_ : 0.0},
+          {"lost_bonds", sim.lost_bonds()}};
+}
+
+std::string CompressionTest::save() const {
+  io::BinaryWriter w;
+  w.put(kProtocolTag);
+  w.put_string(to_toml(config_));
+  w.put_string(limits_.to_json().dump());
+  sim_->save(w);
+  w.put(phase_);
+  w.put(relaxed_);
+  w.put<std::uint64_t>(top_);
+  w.put<std::uint64_t>(bottom_);
+  for (double v :
+       {h0_, diameter_, mean_radius_, sigma_c_, platen_speed_, inertial_number_, liquid_volume_,
+        relax_energy_, start_phi_, start_wet_z_, start_contact_z_, wall_seconds_})
+    w.put(v);
+  for (std::uint64_t v : {relax_steps_max_, load_start_step_, loading_steps_})
+    w.put(v);
+  w.put_vector(series_);
+  return w.bytes();
+}
+
+std::unique_ptr<CompressionTest> CompressionTest::load(const std::string& payload,
+                                                       const std::string& origin) {
+  io::BinaryReader r(payload, origin);
+  if (r.get<std::uint32_t>() != kProtocolTag)
+    throw InputError(origin + ": not a compression checkpoint");
+  std::unique_ptr<CompressionTest> t(new CompressionTest());
+  t->config_ = parse_config(r.get_string(), origin + " (its configuration)");
+  const nlohmann::json limits = nlohmann::json::parse(r.get_string(), nullptr, false);
+  if (limits.is_discarded()) throw InputError(origin + ": damaged (stability record)");
+  t->limits_.dt = limits.value("dt", 0.0);
+  t->limits_.automatic = limits.value("dt_auto", false);
+  t->limits_.dt_damping = limits.value("dt_limit_damping", 0.0);
+  t->limits_.radius_damping = limits.value("dt_limit_damping_radius", 0.0);
+  t->limits_.contacts_damping = limits.value("dt_limit_damping_contacts", 0);
+  t->limits_.dt_spring = limits.value("dt_limit_spring", 0.0);
+  t->limits_.radius_spring = limits.value("dt_limit_spring_radius", 0.0);
+  t->sim_ = Simulation::load(r);
+  t->phase_ = r.get<Phase>();
+  if (static_cast<int>(t->phase_) > 2) throw InputError(origin + ": damaged (phase)");
+  t->relaxed_ = r.get<bool>();
+  t->top_ = r.get<std::uint64_t>();
+  t->bottom_ = r.get<std::uint64_t>();
+  if (t->top_ >= t->sim_->walls().size() || t->bottom_ >= t->sim_->walls().size())
+    throw InputError(origin + ": damaged (platens)");
+  for (double* v : {&t->h0_, &t->diameter_, &t->mean_radius_, &t->sigma_c_, &t->platen_speed_,
+                    &t->inertial_number_, &t->liquid_volume_, &t->relax_energy_, &t->start_phi_,
+                    &t->start_wet_z_, &t->start_contact_z_, &t->wall_seconds_})
+    *v = r.get<double>();
+  for (std::uint64_t* v : {&t->relax_steps_max_, &t->load_start_step_, &t->loading_steps_})
+    *v = r.get<std::uint64_t>();
+  r.get_vector(t->series_);
+  if (!r.done()) throw InputError(origin + ": damaged (trailing data)");
+  return t;
+}
+
+}  // namespace agglo

@@ -1,0 +1,169 @@
+// Simulation::save and Simulation::load: the checkpoint payload of the engine's state.
+//
+// What is saved is what the next steps read: particles with their forces (the first half kick of
+// the resumed run uses them), walls with their contact springs, the pair state keyed by pair, the
+// liquid, the clock and the list's range. The pair list itself is rebuilt on load: which extra
+// pairs a list holds never changes a force (a pair out of reach adds an exact zero), and the
+// contact state follows the pair keys, so the resumed run is bitwise the uninterrupted one.
+#include <limits>
+
+#include "agglo/io/binary.hpp"
+#include "agglo/stepper.hpp"
+
+namespace agglo {
+
+namespace {
+
+constexpr std::uint32_t kStateTag = 0x41534d31;  // "ASM1"
+
+template <class F>
+void each_field(ParticleStore& p, F f) {
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
+                  &p.tx, &p.ty, &p.tz, &p.radius, &p.inv_mass, &p.inv_inertia})
+    f(*v);
+}
+
+void put_vec3(io::BinaryWriter& w, Vec3 v) {
+  w.put(v.x);
+  w.put(v.y);
+  w.put(v.z);
+}
+Vec3 get_vec3(io::BinaryReader& r) {
+  Vec3 v;
+  v.x = r.get<double>();
+  v.y = r.get<double>();
+  v.z = r.get<double>();
+  return v;
+}
+
+}  // namespace
+
+struct SimulationCodec {
+  static void save(const Simulation& s, io::BinaryWriter& w) {
+    w.put(kStateTag);
+    ParticleStore& p = const_cast<ParticleStore&>(s.particles_);  // read only
+    each_field(p, [&](auto& v) { w.put_vector(v); });
+    w.put_vector(p.id);
+    w.put(s.params_);
+    w.put(s.dt_);
+    w.put(s.skin_);
+    w.put(s.range_);
+    put_vec3(w, s.gravity_);
+    w.put(s.time_);
+    w.put(s.steps_);
+    w.put(s.lost_bonds_);
+    w.put<std::uint64_t>(s.walls_.size());
+    for (std::size_t k = 0; k < s.walls_.size(); ++k) {
+      const PlanarWall& wall = s.walls_[k];
+      w.put_string(wall.name);
+      put_vec3(w, wall.point);
+      put_vec3(w, wall.normal);
+      put_vec3(w, wall.velocity);
+      w.put(wall.friction);
+      put_vec3(w, wall.force);
+      const WallContacts& c = s.wall_contacts_[k];
+      for (const auto* v :
+           {&c.spring_x, &c.spring_y, &c.spring_z, &c.force_x, &c.force_y, &c.force_z})
+        w.put_vector(*v);
+    }
+    w.put_vector(pair_keys(s.pairs_));
+    for (const auto* v :
+         {&s.state_.spring_x, &s.state_.spring_y, &s.state_.spring_z, &s.state_.bond_volume})
+      w.put_vector(*v);
+    w.put<std::uint8_t>(s.liquid_ ? 1 : 0);
+    if (s.liquid_) {
+      const LiquidBonds& l = *s.liquid_;
+      w.put(l.params_);
+      w.put_vector(l.free_);
+      w.put(l.formed_);
+      w.put(l.broken_);
+      w.put(l.max_audit_error_);
+      w.put(l.updates_);
+    }
+  }
+
+  static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
+    if (r.get<std::uint32_t>() != kStateTag)
+      throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
+    ParticleStore p;
+    each_field(p, [&](auto& v) { r.get_vector(v); });
+    r.get_vector(p.id);
+    const std::size_t n = p.radius.size();
+    bool consistent = p.id.size() == n;
+    each_field(p, [&](auto& v) { consistent = consistent && v.size() == n; });
+    if (!consistent || n == 0)
+      throw InputError(r.origin() + ": damaged (inconsistent particle arrays)");
+    const ParticleStore saved = p;
+    const auto params = r.get<ContactParams>();
+    const auto dt = r.get<double>();
+    const auto skin = r.get<double>();
+    const auto range = r.get<double>();
+    auto sim = std::make_unique<Simulation>(std::move(p), params, dt, skin);
+    Simulation& s = *sim;
+    s.range_ = range;
+    s.gravity_ = get_vec3(r);
+    s.time_ = r.get<double>();
+    s.steps_ = r.get<std::uint64_t>();
+    s.lost_bonds_ = r.get<std::uint64_t>();
+    const auto walls = r.get<std::uint64_t>();
+    if (walls > 64) throw InputError(r.origin() + ": damaged (wall count)");
+    for (std::uint64_t k = 0; k < walls; ++k) {
+      PlanarWall wall;
+      wall.name = r.get_string();
+      wall.point = get_vec3(r);
+      wall.normal = get_vec3(r);
+      wall.velocity = get_vec3(r);
+      wall.friction = r.get<double>();
+      wall.force = get_vec3(r);
+      WallContacts c;
+      for (auto* v : {&c.spring_x, &c.spring_y, &c.spring_z, &c.force_x, &c.force_y, &c.force_z}) {
+        r.get_vector(*v);
+        if (v->size() != n) throw InputError(r.origin() + ": damaged (wall contact arrays)");
+      }
+      s.walls_.push_back(std::move(wall));
+      s.wall_contacts_.push_back(std::move(c));
+    }
+    std::vector<std::uint64_t> keys;
+    r.get_vector(keys);
+    PairState state;
+    for (auto* v : {&state.spring_x, &state.spring_y, &state.spring_z, &state.bond_volume}) {
+      r.get_vector(*v);
+      if (v->size() != keys.size()) throw InputError(r.origin() + ": damaged (pair state arrays)");
+    }
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      const std::uint64_t i = keys[k] >> 32, j = keys[k] & 0xffffffffULL;
+      if (i >= j || j >= n || (k > 0 && keys[k - 1] >= keys[k]))
+        throw InputError(r.origin() + ": damaged (pair keys)");
+    }
+    s.pairs_.build(s.particles_, s.range_, s.skin_);
+    s.state_ = std::move(state);
+    s.state_.carry_over(keys, s.pairs_);
+    if (r.get<std::uint8_t>() != 0) {
+      const auto lp = r.get<LiquidParams>();
+      auto liquid = std::make_unique<LiquidBonds>(lp);
+      r.get_vector(liquid->free_);
+      if (liquid->free_.size() != n) throw InputError(r.origin() + ": damaged (free liquid)");
+      liquid->formed_ = r.get<std::uint64_t>();
+      liquid->broken_ = r.get<std::uint64_t>();
+      liquid->max_audit_error_ = r.get<double>();
+      liquid->updates_ = r.get<std::uint64_t>();
+      s.liquid_ = std::move(liquid);
+    }
+    // The constructor primed forces; the saved ones are what the next half kick must use.
+    s.particles_ = saved;
+    // Per-pair forces for observers, evaluated on a copy so the saved springs stay untouched.
+    PairState scratch = s.state_;
+    compute_pair_forces(s.particles_, s.pairs_, scratch, s.params_, 0.0, s.pair_forces_);
+    return sim;
+  }
+};
+
+void Simulation::save(io::BinaryWriter& out) const {
+  SimulationCodec::save(*this, out);
+}
+
+std::unique_ptr<Simulation> Simulation::load(io::BinaryReader& in) {
+  return SimulationCodec::load(in);
+}
+
+}  // namespace agglo
