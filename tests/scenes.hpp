@@ -32,6 +32,25 @@ inline ParticleStore fcc_cluster(int cells, double radius, double overlap, doubl
   return p;
 }
 
+// The spheres of an fcc lattice (nearest neighbours touching with `overlap` of a diameter) whose
+// centres lie within `ball_radius` of a lattice site: a dense granule of one size, at rest.
+inline ParticleStore fcc_ball(double ball_radius, double radius, double overlap,
+                              double density = 2600.0) {
+  const double a = 2.0 * radius * (1.0 - overlap) * std::sqrt(2.0);
+  const int cells = static_cast<int>(std::ceil(ball_radius / a)) + 1;
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  ParticleStore p;
+  std::int64_t id = 0;
+  for (int i = -cells; i <= cells; ++i)
+    for (int j = -cells; j <= cells; ++j)
+      for (int k = -cells; k <= cells; ++k)
+        for (const auto& b : basis) {
+          const Vec3 x{a * (i + b[0]), a * (j + b[1]), a * (k + b[2])};
+          if (norm(x) <= ball_radius) p.add(id++, x, radius, density);
+        }
+  return p;
+}
+
 // Spheres with radii uniform in [r_min, r_max] on a jittered cubic lattice of pitch 2 r_max (1 -
 // overlap), so neighbours of the largest size overlap; velocities uniform in +-agitation (m/s),
 // spins of the same scale over the radius.

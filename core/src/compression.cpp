@@ -151,6 +151,8 @@ void CompressionTest::start_loading() {
   sim.walls()[top_].point = {0, 0, z_hi};
   h0_ = z_hi - z_lo;
   diameter_ = h0_;
+  // The platen forces of the first row must belong to the platens where they now are.
+  sim.prime_forces();
   if (config_.compress.platen_speed) {
     platen_speed_ = *config_.compress.platen_speed;
   } else {

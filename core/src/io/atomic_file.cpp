@@ -22,7 +22,13 @@ void write_file_atomically(const std::string& path,
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw RunError(fmt::format("cannot write {}: {}", temporary, std::strerror(errno)));
-    fill(out);
+    try {
+      fill(out);
+    } catch (...) {
+      out.close();
+      std::remove(temporary.c_str());
+      throw;
+    }
     out.flush();
     if (!out) {
       const int err = errno;

@@ -1,0 +1,210 @@
+// The compression protocol (SPEC §4.3-4.4): strain, sigma_c and stresses against hand values, the
+// platen and Love-Weber stresses against each other, peak detection on synthetic curves, and
+// checkpoints that resume bitwise and refuse damage.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "agglo/compression.hpp"
+#include "agglo/errors.hpp"
+#include "agglo/io/atomic_file.hpp"
+#include "agglo/io/checkpoint.hpp"
+#include "agglo/peak.hpp"
+#include "scenes.hpp"
+
+namespace agglo {
+namespace {
+
+Config small_config() {
+  Config c;
+  c.contact.damping = DampingMode::capped;
+  c.contact.friction = 0.5;
+  c.capillary.kappa = 0.45;
+  c.compress.relax_time = 2e-6;
+  c.compress.output_every = 100;
+  c.run.dt = std::nullopt;
+  return c;
+}
+
+TEST(Compression, StrainSigmaCAndPlatenStressFollowTheDefinitions) {
+  Config c = small_config();
+  c.compress.platen_speed = 0.05;
+  c.compress.strain_max = 0.01;
+  ParticleStore ball = test::fcc_ball(20e-6, 5e-6, 0.001);
+  const std::size_t n = ball.size();
+  double sum_r = 0;
+  for (double r : ball.radius)
+    sum_r += r;
+  CompressionTest t(c, std::move(ball));
+  EXPECT_DOUBLE_EQ(t.sigma_c(), 0.072 / (sum_r / static_cast<double>(n)));
+  EXPECT_NEAR(t.sigma_c(), 14400.0, 1e-6) << "SPEC §8: 14.4 kPa for 10 µm spheres";
+  t.advance(1000000);
+  ASSERT_EQ(t.phase(), CompressionTest::Phase::done);
+  const double h0 = t.diameter(), dt = t.simulation().dt();
+  for (const SeriesRow& r : t.series()) {
+    // The top platen has moved v t: gap h0 - v t, strain -ln(1 + dh/h0).
+    const double moved = 0.05 * r.time;
+    EXPECT_NEAR(r.gap, h0 - moved, 1e-9 * h0);
+    EXPECT_NEAR(r.strain, -std::log(1.0 - moved / h0), 1e-9);
+    EXPECT_DOUBLE_EQ(r.stress_wall, 4.0 * r.force_top / (std::numbers::pi * h0 * h0));
+    EXPECT_DOUBLE_EQ(r.stress_ratio, r.stress_wall / t.sigma_c());
+    // The sphere volume pi D^3/6 against the cylinder pi D^2 h/4: a factor 3h/(2D).
+    EXPECT_NEAR(r.stress_internal_sphere, 1.5 * r.gap / h0 * r.stress_internal,
+                1e-12 * std::abs(r.stress_internal) + 1e-12);
+  }
+  EXPECT_NEAR(t.series().back().strain, 0.01, 0.05 * 0.05 * dt / h0 + 1e-6);
+  EXPECT_GT(t.series().size(), 5u);
+}
+
+TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {
+  Config c = small_config();
+  c.compress.platen_speed = 0.002;  // quasi-static: inertial number ~ 1e-5
+  c.compress.strain_max = 0.004;
+  c.compress.output_every = 2000;
+  CompressionTest t(c, test::fcc_ball(20e-6, 5e-6, 0.001));
+  t.advance(100000000);
+  // Average the last rows, once the load is well established.
+  double wall = 0, internal = 0, top = 0, bottom = 0;
+  int rows = 0;
+  for (std::size_t k = t.series().size() / 2; k < t.series().size(); ++k) {
+    const SeriesRow& r = t.series()[k];
+    wall += r.stress_wall;
+    internal += r.stress_internal;
+    top += r.force_top;
+    bottom += r.force_bottom;
+    ++rows;
+  }
+  ASSERT_GT(rows, 3);
+  ASSERT_GT(wall, 0.0) << "the platens carry load";
+  EXPECT_NEAR(internal / wall, 1.0, 0.05);
+  EXPECT_NEAR(bottom / top, 1.0, 0.05);
+}
+
+TEST(PeakDetection, NoisySinglePeakIsFound) {
+  std::vector<double> e, s;
+  std::uint64_t state = 12345;
+  for (int k = 0; k <= 1000; ++k) {
+    const double x = 0.3 * k / 1000.0;
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double noise = 0.05 * (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5);
+    e.push_back(x);
+    s.push_back(std::exp(-std::pow((x - 0.1) / 0.05, 2)) + noise);  // peak 1 at strain 0.1
+  }
+  const Peak p = find_peak(e, s);
+  EXPECT_TRUE(p.found);
+  EXPECT_NEAR(p.strain, 0.1, 0.01);
+  EXPECT_NEAR(p.value, 1.0, 0.03);
+}
+
+TEST(PeakDetection, MonotoneRiseAndPlateauHaveNoPeak) {
+  std::vector<double> e, rise, plateau;
+  for (int k = 0; k <= 500; ++k) {
+    const double x = 0.3 * k / 500.0;
+    e.push_back(x);
+    rise.push_back(x * x);
+    plateau.push_back(1.0 - std::exp(-x / 0.02));
+  }
+  EXPECT_FALSE(find_peak(e, rise).found) << "still rising at the end";
+  EXPECT_FALSE(find_peak(e, plateau).found) << "levels off, never declines";
+  EXPECT_FALSE(find_peak({}, {}).found);
+}
+
+TEST(PeakDetection, SmoothingIsACentredAverage) {
+  const std::vector<double> v{0, 0, 9, 0, 0};
+  const std::vector<double> s = smooth(v, 1);
+  EXPECT_DOUBLE_EQ(s[0], 0.0);  // window shrinks to itself at the ends
+  EXPECT_DOUBLE_EQ(s[1], 3.0);
+  EXPECT_DOUBLE_EQ(s[2], 3.0);
+  EXPECT_DOUBLE_EQ(s[4], 0.0);
+}
+
+TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
+  Config c = small_config();
+  c.compress.platen_speed = 0.05;
+  c.compress.strain_max = 0.01;
+  CompressionTest whole(c, test::fcc_ball(15e-6, 5e-6, 0.001));
+  CompressionTest first(c, test::fcc_ball(15e-6, 5e-6, 0.001));
+  first.advance(3333);  // mid-loading, between two rows
+  auto resumed = CompressionTest::load(first.save(), "memory");
+  whole.advance(100000000);
+  resumed->advance(100000000);
+  ASSERT_EQ(whole.series().size(), resumed->series().size());
+  for (std::size_t k = 0; k < whole.series().size(); ++k)
+    ASSERT_EQ(series_line(whole.series()[k]), series_line(resumed->series()[k])) << k;
+  const ParticleStore& a = whole.simulation().particles();
+  const ParticleStore& b = resumed->simulation().particles();
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(a.vz.data(), b.vz.data(), a.vz.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(a.wx.data(), b.wx.data(), a.wx.size() * sizeof(double)), 0);
+}
+
+class DamagedCheckpoint : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = ::testing::TempDir() + "agglo_damaged.ckpt";
+    io::write_checkpoint(path_, "agglo-compress", std::string(1000, 'x'));
+    std::ifstream in(path_, std::ios::binary);
+    good_.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  void write(const std::string& bytes) {
+    std::ofstream out(path_, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  std::string refusal() {
+    try {
+      io::read_checkpoint(path_, "agglo-compress");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::string path_, good_;
+};
+
+TEST_F(DamagedCheckpoint, EachKindOfDamageIsRefusedByName) {
+  EXPECT_EQ(io::read_checkpoint(path_, "agglo-compress"), std::string(1000, 'x'));
+  std::string bad = good_;
+  bad[0] = 'X';
+  write(bad);
+  EXPECT_NE(refusal().find("bad magic"), std::string::npos);
+  bad = good_;
+  bad[8] = 7;  // version
+  write(bad);
+  EXPECT_NE(refusal().find("version"), std::string::npos);
+  bad = good_;
+  bad[bad.size() / 2] ^= 1;
+  write(bad);
+  EXPECT_NE(refusal().find("checksum"), std::string::npos);
+  write(good_.substr(0, good_.size() - 10));
+  EXPECT_NE(refusal().find("truncated"), std::string::npos);
+  write(good_);
+  EXPECT_THROW(io::read_checkpoint(path_, "agglo-pack"), InputError);
+  write("");
+  EXPECT_NE(refusal().find("damaged"), std::string::npos);
+}
+
+TEST(AtomicFile, AWriteThatFailsHalfwayLeavesThePreviousFileAndNoTemporary) {
+  const std::string dir = ::testing::TempDir() + "agglo_atomic";
+  std::filesystem::remove_all(dir);
+  const std::string target = dir + "/state.ckpt";
+  io::write_checkpoint(target, "agglo-compress", "first");
+  // A crash in the middle of writing: the fill throws after half its bytes.
+  EXPECT_THROW(io::write_file_atomically(target,
+                                         [](std::ostream& out) {
+                                           out << std::string(4096, 'y');
+                                           throw RunError("disk gone");
+                                         }),
+               RunError);
+  EXPECT_EQ(io::read_checkpoint(target, "agglo-compress"), "first");
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir))
+    ++files;
+  EXPECT_EQ(files, 1u) << "the temporary file is removed";
+}
+
+}  // namespace
+}  // namespace agglo
