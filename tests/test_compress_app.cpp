@@ -1,0 +1,141 @@
+// agglo-compress as a user runs it: bad input refused with exit 2 and nothing written; SIGINT
+// writes a checkpoint and exits 130; --resume continues to the same bits; a damaged checkpoint is
+// refused and left as it was.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "agglo/io/xyzr.hpp"
+#include "app_runner.hpp"
+#include "scenes.hpp"
+
+namespace agglo {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CompressApp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "agglo_compress_app/" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    granule_ = dir_ + "/granule.xyzr";
+    io::write_xyzr(granule_, test::fcc_ball(15e-6, 5e-6, 0.001));
+  }
+  std::string common() const {
+    return "--granule " + granule_ + " --config " + std::string(AGGLO_SOURCE_DIR) +
+           "/data/presets/paper.toml --set compress.relax_time=2e-6 --set compress.strain_max=0.02"
+           " --set compress.platen_speed=0.02 --set compress.output_every=200"
+           " --set run.checkpoint_every=2000 --quiet";
+  }
+  std::string dir_, granule_;
+};
+
+TEST_F(CompressApp, BadInputExitsTwoAndWritesNothing) {
+  const std::string out = dir_ + "/out";
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {"--granule " + dir_ + "/missing.xyzr", "missing.xyzr"},
+      {"--granule " + granule_ + " --set compress.strain_max=0", "compress.strain_max"},
+      {"--granule " + granule_ + " --set compress.strain_max=-0.1", "compress.strain_max"},
+      {"--granule " + granule_ + " --set compress.platen_speed=0", "compress.platen_speed"},
+      {"--granule " + granule_ + " --set compress.platen_speed=-1", "compress.platen_speed"},
+      {"", "--granule"},
+  };
+  for (const Case& c : cases) {
+    const test::AppResult r = test::run_app("compress", c.args + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("agglo-compress: error:"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "nothing written for: " << c.args;
+  }
+}
+
+TEST_F(CompressApp, InterruptedRunResumesToTheSameBits) {
+  const std::string whole = dir_ + "/whole", part = dir_ + "/part";
+  ASSERT_EQ(test::run_app("compress", common() + " --out " + whole).exit_code, 0);
+
+  const std::string command =
+      std::string(AGGLO_APP_DIR) + "/agglo-compress " + common() + " --threads 2 --out " + part;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
+    ::_exit(127);
+  }
+  // Interrupt once the run is under way: a few series rows written.
+  for (int tries = 0; tries < 6000; ++tries) {
+    std::ifstream series(part + "/series.csv");
+    int lines = 0;
+    for (std::string l; std::getline(series, l);)
+      ++lines;
+    if (lines >= 5) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 0) GTEST_SKIP() << "the run ended before the interrupt arrived";
+  ASSERT_EQ(WEXITSTATUS(status), 130);
+  ASSERT_TRUE(fs::exists(part + "/checkpoint/state.ckpt"));
+  EXPECT_FALSE(fs::exists(part + "/summary.json")) << "an interrupted run has no summary yet";
+
+  const test::AppResult resumed =
+      test::run_app("compress", "--resume " + part + " --threads 1 --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(read_all(whole + "/series.csv"), read_all(part + "/series.csv"));
+  EXPECT_EQ(read_all(whole + "/final.xyzr"), read_all(part + "/final.xyzr"));
+}
+
+TEST_F(CompressApp, DamagedCheckpointIsRefusedAndKept) {
+  const std::string out = dir_ + "/run";
+  ASSERT_EQ(test::run_app("compress", common() + " --out " + out).exit_code, 0);
+  const std::string ckpt = out + "/checkpoint/state.ckpt";
+  std::string bytes = read_all(ckpt);
+  bytes[bytes.size() / 2] ^= 0x10;
+  std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << bytes;
+  const test::AppResult r = test::run_app("compress", "--resume " + out + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("checksum"), std::string::npos) << r.output;
+  EXPECT_EQ(read_all(ckpt), bytes) << "the refused checkpoint is left as it was";
+}
+
+TEST_F(CompressApp, FinishedRunWritesEverySummaryField) {
+  const std::string out = dir_ + "/run";
+  const test::AppResult r = test::run_app("compress", common() + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = read_all(out + "/summary.json");
+  for (const char* key :
+       {"peak_stress", "peak_stress_ratio", "peak_strain", "sigma_c", "packing_fraction",
+        "wet_coordination", "contact_coordination", "particles", "diameter", "liquid_volume",
+        "liquid_audit_max_rel_error", "inertial_number", "steps", "wall_seconds",
+        "particle_steps_per_second", "threads"})
+    EXPECT_NE(summary.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  const std::string header = read_all(out + "/series.csv").substr(0, 400);
+  for (const char* column :
+       {"time", "strain", "gap", "stress_wall", "stress_internal", "stress_internal_sphere",
+        "stress_ratio", "wet_coordination", "bonds", "kinetic_energy", "liquid_total"})
+    EXPECT_NE(header.find(column), std::string::npos) << column;
+  EXPECT_NE(read_all(out + "/run.json").find("config_toml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace agglo
