@@ -136,7 +136,11 @@ double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
   const double e0 = energy();
   double worst = 0;
   for (std::uint64_t k = 0; k < steps; ++k) {
-    sim.step();
+    try {
+      sim.step();
+    } catch (const DivergenceError&) {
+      return INFINITY;  // the blow-up guard stopped it
+    }
     const double e = energy();
     if (!std::isfinite(e)) return INFINITY;
     worst = std::max(worst, e / e0);

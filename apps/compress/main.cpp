@@ -110,7 +110,17 @@ int main(int argc, char** argv) {
     std::size_t rows_written = test->series().size();
     std::uint64_t last_steps = sim.steps_done();
     auto rate_clock = std::chrono::steady_clock::now();
-    while (!test->advance(std::min<std::uint64_t>(every_row, 200))) {
+    const auto advance = [&] {
+      try {
+        return test->advance(std::min<std::uint64_t>(every_row, 200));
+      } catch (const DivergenceError&) {
+        // A diagnostic frame of the diverged state beside the results; the last good checkpoint
+        // stays as it is.
+        io::write_xyzr(out + "/diverged.xyzr", sim.particles());
+        throw;
+      }
+    };
+    while (!advance()) {
       const std::uint64_t steps = sim.steps_done();
       if (every_checkpoint > 0 && steps / every_checkpoint != last_steps / every_checkpoint)
         checkpoint();

@@ -1,6 +1,9 @@
 #include "agglo/stepper.hpp"
 
+#include <cmath>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "agglo/errors.hpp"
 
@@ -76,14 +79,52 @@ void Simulation::drift() {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double dt = dt_;
-#pragma omp parallel for schedule(static)
+  // The blow-up guard rides on the drift: a step longer than the skin, or a non-finite one, means
+  // the run has diverged (a time step or stiffness out of range), and nothing after it is physics.
+  const double limit2 = skin_ * skin_;
+  bool diverged = false;
+#pragma omp parallel for schedule(static) reduction(|| : diverged)
   for (std::size_t i = 0; i < n; ++i) {
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
+    const double dx = dt * p.vx[i], dy = dt * p.vy[i], dz = dt * p.vz[i];
+    p.x[i] += dx;
+    p.y[i] += dy;
+    p.z[i] += dz;
+    diverged = diverged || !(dx * dx + dy * dy + dz * dz <= limit2);
   }
+  if (diverged) report_divergence();
   for (PlanarWall& w : walls_)
     w.point += dt * w.velocity;
+}
+
+void Simulation::report_divergence() const {
+  const ParticleStore& p = particles_;
+  std::size_t worst = 0;
+  double worst2 = -1.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v2 = norm2(p.velocity(i)) + norm2(p.force(i));
+    if (!std::isfinite(v2)) {
+      worst = i;
+      break;
+    }
+    if (norm2(p.velocity(i)) > worst2) {
+      worst2 = norm2(p.velocity(i));
+      worst = i;
+    }
+  }
+  const double moved = dt_ * norm(p.velocity(worst));
+  throw DivergenceError(
+      fmt::format(
+          "the run diverged at step {}: particle {} (radius {:.3g} m) {} in one step "
+          "(velocity {}, force {}). Likely cause: the time step is too large for the "
+          "stiffness or damping (run.dt, contact.k_n, contact.gamma_n; try run.dt = "
+          "\"auto\"), or a stiffness or force out of range",
+          steps_ + 1, p.id[worst], p.radius[worst],
+          std::isfinite(moved)
+              ? fmt::format("moved {:.3g} m, more than the skin {:.3g} m", moved, skin_)
+              : std::string("has a non-finite position"),
+          fmt::format("({:.3g}, {:.3g}, {:.3g}) m/s", p.vx[worst], p.vy[worst], p.vz[worst]),
+          fmt::format("({:.3g}, {:.3g}, {:.3g}) N", p.fx[worst], p.fy[worst], p.fz[worst])),
+      worst);
 }
 
 void Simulation::step() {

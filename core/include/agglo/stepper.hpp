@@ -9,10 +9,12 @@
 // Simulation is built): pair keys and the contact state they carry rely on it.
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "agglo/contact_params.hpp"
 #include "agglo/contacts.hpp"
+#include "agglo/errors.hpp"
 #include "agglo/forces.hpp"
 #include "agglo/liquid.hpp"
 #include "agglo/neighbors.hpp"
@@ -25,6 +27,17 @@ namespace io {
 class BinaryWriter;
 class BinaryReader;
 }  // namespace io
+
+// Thrown by a step when a particle moved farther than the skin in one step or became non-finite.
+class DivergenceError : public RunError {
+ public:
+  DivergenceError(const std::string& message, std::size_t particle)
+      : RunError(message), particle_(particle) {}
+  std::size_t particle() const { return particle_; }
+
+ private:
+  std::size_t particle_;
+};
 
 class Simulation {
  public:
@@ -84,6 +97,7 @@ class Simulation {
  private:
   void half_kick();
   void drift();
+  [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
   void compute_forces(double spring_dt);
 
