@@ -72,12 +72,15 @@ int main(int argc, char** argv) {
     std::string out = common.out_dir;
     if (!resume_dir.empty()) {
       if (!granule_file.empty()) throw InputError("--resume and --granule exclude each other");
+      if (!common.config_files.empty() || !common.overrides.empty())
+        throw InputError(
+            "--resume continues with the configuration in its checkpoint: drop --config and --set");
       out = resume_dir;
       const std::string path = checkpoint_path(out);
       test = CompressionTest::load(io::read_checkpoint(path, kKind), "checkpoint " + path);
     } else {
-      if (granule_file.empty()) throw InputError("--granule FILE is required (or --resume DIR)");
       const Config config = app::resolve_config(common);
+      if (granule_file.empty()) throw InputError("--granule FILE is required (or --resume DIR)");
       ParticleStore granule = io::read_xyzr(granule_file, config.particles.density);
       test = std::make_unique<CompressionTest>(config, std::move(granule));
     }

@@ -1,0 +1,64 @@
+// What every app promises (SPEC §7): --help lists the common options and exits 0; a bad
+// configuration key, a wrong type, a negative stiffness or a negative friction is refused with
+// exit code 2 and a message that names the key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "app_runner.hpp"
+
+namespace agglo {
+namespace {
+
+std::vector<std::string> apps_with_config() {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(AGGLO_APP_DIR)) {
+    const std::string file = e.path().filename().string();
+    // agglo-render takes no configuration.
+    if (file.rfind("agglo-", 0) == 0 && e.is_regular_file() && file != "agglo-render")
+      names.push_back(file.substr(6));
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(Apps, HelpListsTheCommonOptions) {
+  const std::vector<std::string> names = apps_with_config();
+  ASSERT_FALSE(names.empty());
+  for (const std::string& name : names) {
+    const test::AppResult r = test::run_app(name, "--help");
+    EXPECT_EQ(r.exit_code, 0) << name;
+    for (const char* option : {"--config", "--set", "--out", "--threads", "--seed", "--quiet"})
+      EXPECT_NE(r.output.find(option), std::string::npos) << name << " lacks " << option;
+  }
+}
+
+TEST(Apps, BadConfigurationExitsTwoNamingTheKey) {
+  struct Case {
+    std::string set, key;
+  } cases[] = {{"contact.k_nn=3", "contact.k_nn"},
+               {"contact.k_n=\\\"stiff\\\"", "contact.k_n"},
+               {"contact.k_n=-5", "contact.k_n"},
+               {"contact.friction=-0.1", "contact.friction"},
+               {"nosuch.key=1", "nosuch"}};
+  for (const std::string& name : apps_with_config()) {
+    for (const Case& c : cases) {
+      const test::AppResult r = test::run_app(
+          name, "--set \"" + c.set + "\" --out " + ::testing::TempDir() + "agglo_bad_cfg");
+      EXPECT_EQ(r.exit_code, 2) << name << " " << c.set << "\n" << r.output;
+      EXPECT_NE(r.output.find(c.key), std::string::npos) << name << ": " << r.output;
+      EXPECT_NE(r.output.find("agglo-" + name + ": error:"), std::string::npos) << r.output;
+    }
+  }
+}
+
+TEST(Apps, MissingConfigFileIsNamed) {
+  for (const std::string& name : apps_with_config()) {
+    const test::AppResult r = test::run_app(name, "--config /nonexistent/agglo.toml");
+    EXPECT_EQ(r.exit_code, 2) << name;
+    EXPECT_NE(r.output.find("/nonexistent/agglo.toml"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace agglo
