@@ -315,3 +315,30 @@ TEST(Cohesion, WetClusterStaysBoundAndDryOneDisperses) {
 
 }  // namespace
 }  // namespace agglo
+
+namespace agglo {
+namespace {
+
+TEST(CapillaryOfBond, AgreesWithEquations2To4WrittenOut) {
+  // The kernel's form (no cube root) against eq. 2-4 evaluated literally.
+  const double kappa = 0.45, c = 0.9;
+  for (double theta : {0.0, 0.3})
+    for (double rj : {5e-6, 2.5e-6, 1e-6}) {
+      const double ri = 5e-6, v = 0.006 * std::numbers::pi / 6 * 1e-15;
+      const double h_max = (1 + theta / 2) * std::cbrt(v);
+      const double r = std::max(ri / rj, rj / ri), rh = 2 * ri * rj / (ri + rj);
+      const double lambda = c / std::sqrt(r) * std::sqrt(v / rh);
+      for (double f : {-0.01, 0.0, 0.2, 0.5, 0.9, 0.999, 1.001, 2.0}) {
+        const double h = f * h_max;
+        const double expected = h < 0        ? -kappa * std::sqrt(ri * rj)
+                                : h <= h_max ? -kappa * std::sqrt(ri * rj) * std::exp(-h / lambda)
+                                             : 0.0;
+        EXPECT_NEAR(capillary_force_of_bond(kappa, ri, rj, h, v, theta, c), expected,
+                    1e-13 * kappa * ri)
+            << "theta " << theta << " rj " << rj << " h/h_max " << f;
+      }
+    }
+}
+
+}  // namespace
+}  // namespace agglo

@@ -41,11 +41,8 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
 
     double fc = 0.0;
     const double vb = state.bond_volume[q];
-    if (vb > 0.0) {
-      fc = capillary_force(c.kappa, std::sqrt(ri * rj), h,
-                           decay_length(c.lambda_prefactor, ri, rj, vb),
-                           rupture_distance(c.contact_angle, vb));
-    }
+    if (vb > 0.0)
+      fc = capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle, c.lambda_prefactor);
 
     Vec3 ft{}, spring{};
     bool sliding = false;

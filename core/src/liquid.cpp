@@ -15,13 +15,6 @@ namespace agglo {
 
 namespace {
 
-// gap < h_max(V) without a cube root: (gap / (1 + theta/2))^3 < V, always true in contact.
-bool within_rupture_distance(double gap, double volume, double contact_angle) {
-  if (gap <= 0.0) return true;
-  const double g = gap / (1.0 + 0.5 * contact_angle);
-  return g * g * g < volume;
-}
-
 // The pairs sorted by (gap, index). Gaps move little from one step to the next, so an insertion
 // sort of the last order costs about one pass; after a rebuild the pairs are new and sorted anew.
 void sort_by_gap(std::vector<int>& order, const AlignedVector<double>& gap, bool fresh) {
@@ -45,15 +38,17 @@ void sort_by_gap(std::vector<int>& order, const AlignedVector<double>& gap, bool
 
 }  // namespace
 
-std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_volume,
-                               double contact_angle) {
-  if (!(total_volume > 0.0) || gaps.empty()) return 0;
+namespace {
+
+// The fixed point on any ascending sequence of m gaps, gap(k) the k-th (from 0).
+template <class Gap>
+std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double contact_angle) {
+  if (!(total_volume > 0.0) || m == 0) return 0;
   // N (g_N / (1 + theta/2))^3 < V_L holds for N = 1..N1 and fails beyond: g_N rises with N.
   const auto holds = [&](std::size_t n) {
-    return within_rupture_distance(gaps[n - 1], total_volume / static_cast<double>(n),
-                                   contact_angle);
+    return below_rupture_distance(gap(n - 1), total_volume / static_cast<double>(n), contact_angle);
   };
-  std::size_t lo = 0, hi = gaps.size();  // holds(lo) (or lo = 0); find the largest
+  std::size_t lo = 0, hi = m;  // the largest n with holds(n) lies in [lo, hi]
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo + 1) / 2;
     if (holds(mid))
@@ -62,9 +57,17 @@ std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_vol
       hi = mid - 1;
   }
   // Never split a tie: fewer bonds only lengthen h_max, so the smaller set still qualifies.
-  while (lo > 0 && lo < gaps.size() && gaps[lo - 1] == gaps[lo])
+  while (lo > 0 && lo < m && gap(lo - 1) == gap(lo))
     --lo;
   return lo;
+}
+
+}  // namespace
+
+std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_volume,
+                               double contact_angle) {
+  return bond_count(
+      gaps.size(), [&](std::size_t k) { return gaps[k]; }, total_volume, contact_angle);
 }
 
 LiquidBonds::LiquidBonds(LiquidParams params) : params_(params) {
@@ -112,24 +115,27 @@ void LiquidBonds::update_uniform(Simulation& sim) {
     const bool fresh = order_builds_ != sim.pairs().builds() || order_.size() != gap.size();
     sort_by_gap(order_, gap, fresh);
     order_builds_ = sim.pairs().builds();
-    std::vector<double> sorted(order_.size());
-    for (std::size_t k = 0; k < order_.size(); ++k)
-      sorted[k] = gap[order_[k]];
-    const std::size_t bonds =
-        uniform_bond_count(sorted, params_.total_volume, params_.contact_angle);
+    const std::size_t bonds = bond_count(
+        order_.size(), [&](std::size_t k) { return gap[order_[k]]; }, params_.total_volume,
+        params_.contact_angle);
     const double volume =
         params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
     // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
     if (ensure_range(sim, volume)) continue;
 
     AlignedVector<double>& v = sim.pair_state().bond_volume;
-    for (std::size_t k = 0; k < order_.size(); ++k) {
+    const std::size_t m = order_.size();
+    std::uint64_t formed = 0, broken = 0;
+#pragma omp parallel for schedule(static) reduction(+ : formed, broken)
+    for (std::size_t k = 0; k < m; ++k) {
       const int p = order_[k];
       const bool bonded = k < bonds;
-      if (bonded && v[p] == 0.0) ++formed_;
-      if (!bonded && v[p] > 0.0) ++broken_;
+      formed += bonded && v[p] == 0.0;
+      broken += !bonded && v[p] > 0.0;
       v[p] = bonded ? volume : 0.0;
     }
+    formed_ += formed;
+    broken_ += broken;
     // With no pair close enough the liquid stays on the particles as films.
     const double film = bonds == 0 && !free_.empty()
                             ? params_.total_volume / static_cast<double>(free_.size())

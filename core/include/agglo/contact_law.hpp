@@ -45,6 +45,34 @@ inline double capillary_force(double kappa, double geometric_radius, double h, d
   return 0.0;
 }
 
+// Whether a bridge of volume V_b still holds at gap h: h <= h_max(V_b), compared as
+// (h / (1 + theta/2))^3 <= V_b so no cube root is taken (the kernel asks this for every bond, every
+// step). Always true in contact.
+inline bool within_rupture_distance(double h, double bond_volume, double contact_angle) {
+  if (h <= 0.0) return true;
+  const double g = h / (1.0 + 0.5 * contact_angle);
+  return g * g * g <= bond_volume;
+}
+
+// Strictly below the rupture distance, h < h_max(V_b): the uniform rule's test (SPEC §3).
+inline bool below_rupture_distance(double h, double bond_volume, double contact_angle) {
+  if (h <= 0.0) return true;
+  const double g = h / (1.0 + 0.5 * contact_angle);
+  return g * g * g < bond_volume;
+}
+
+// Eq. 2-4 for a bond of volume V_b between spheres of radii r_i, r_j: capillary_force() with
+// lambda and h_max from the volume.
+inline double capillary_force_of_bond(double kappa, double r_i, double r_j, double h,
+                                      double bond_volume, double contact_angle,
+                                      double lambda_prefactor) {
+  const double geometric_radius = std::sqrt(r_i * r_j);
+  if (h < 0.0) return -kappa * geometric_radius;
+  if (!within_rupture_distance(h, bond_volume, contact_angle)) return 0.0;
+  return -kappa * geometric_radius *
+         std::exp(-h / decay_length(lambda_prefactor, r_i, r_j, bond_volume));
+}
+
 // Damping coefficient of one pair (N s/m) under the damping mode of SPEC §2: the constant gamma
 // ("viscous"), 2 zeta sqrt(k m*) ("ratio"), or the smaller of the two ("capped"). The kernels pass
 // k = k_n for the tangential dashpot too: the cap is a stability device, and with k_n Table 1's
