@@ -1,0 +1,190 @@
+// agglo-run: one parameter point from scratch, pack -> extract -> compress (SPEC §4), into
+//   DIR/pack/      packing.xyzr, pack.json
+//   DIR/granule/   granule.xyzr, granule.json
+//   DIR/compress/  run.json, series.csv, summary.json, final.xyzr, checkpoint/
+// Each stage runs the stage's own app with the resolved configuration (DIR/config.toml). A stage
+// whose outputs are already there for the same inputs (the configuration keys it reads, seed
+// included: DIR/<stage>/inputs.toml) is reused; a compression interrupted by a signal resumes from
+// its checkpoint; a finished one is left as it is. SIGINT/SIGTERM reach the running stage, which
+// checkpoints; agglo-run then exits with its code.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "agglo/errors.hpp"
+#include "agglo/io/atomic_file.hpp"
+#include "cli.hpp"
+
+extern char** environ;
+
+using namespace agglo;
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile std::sig_atomic_t g_child = 0;
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void forward_signal(int s) {
+  g_signal = s;
+  if (g_child > 0) ::kill(static_cast<pid_t>(g_child), s);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return in ? s.str() : std::string();
+}
+
+// The configuration keys each stage reads, as TOML: equal text means the same inputs.
+Config pack_keys(const Config& c) {
+  Config k;
+  k.particles = c.particles;
+  k.contact = c.contact;
+  k.pack = c.pack;
+  k.run.seed = c.run.seed;
+  k.run.dt = c.run.dt;
+  k.run.dt_max = c.run.dt_max;
+  return k;
+}
+std::string pack_inputs(const Config& c) {
+  return to_toml(pack_keys(c));
+}
+std::string granule_inputs(const Config& c) {
+  Config k = pack_keys(c);
+  k.granule = c.granule;
+  return to_toml(k);
+}
+std::string compress_inputs(const Config& c) {
+  Config k = c;
+  k.run.threads = 0;  // results are the same bits for any thread count
+  k.study = StudyConfig{};
+  k.slurm = SlurmConfig{};
+  return to_toml(k);
+}
+
+bool reusable(const fs::path& stage, const std::string& inputs,
+              std::initializer_list<const char*> outputs) {
+  if (read_text(stage / "inputs.toml") != inputs) return false;
+  for (const char* f : outputs)
+    if (!fs::exists(stage / f)) return false;
+  return true;
+}
+
+// Runs one app to its end; returns its exit code (128 + signal if it was killed).
+int run_stage(const fs::path& app, const std::vector<std::string>& args, bool quiet) {
+  std::vector<char*> argv;
+  std::string program = app.string();
+  argv.push_back(program.data());
+  std::vector<std::string> copy = args;
+  for (std::string& a : copy)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  if (!quiet) {
+    std::string line = program;
+    for (const std::string& a : args)
+      line += " " + a;
+    fmt::print(stderr, "agglo-run: {}\n", line);
+  }
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+    throw RunError(fmt::format("cannot start {}", program));
+  g_child = pid;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+  }
+  g_child = 0;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + WTERMSIG(status);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"agglo-run: pack, extract and compress one parameter point (SPEC §4)"};
+  app::CommonOptions common;
+  common.out_dir = "out/run";
+  app::add_common_options(cli, common);
+  return app::run_app("run", argc, argv, cli, [&]() -> int {
+    const Config config = app::resolve_config(common);
+    const fs::path out = common.out_dir;
+    const fs::path apps = fs::canonical("/proc/self/exe").parent_path();
+    for (const char* name : {"agglo-pack", "agglo-extract", "agglo-compress"})
+      if (!fs::exists(apps / name))
+        throw RunError(fmt::format("{} not found beside agglo-run in {}", name, apps.string()));
+    fs::create_directories(out);
+    const fs::path resolved = out / "config.toml";
+    io::write_file_atomically(resolved.string(), [&](std::ostream& s) { s << to_toml(config); });
+
+    std::signal(SIGINT, forward_signal);
+    std::signal(SIGTERM, forward_signal);
+    std::vector<std::string> shared = {"--config", resolved.string()};
+    if (common.threads) shared.insert(shared.end(), {"--threads", std::to_string(*common.threads)});
+    if (common.quiet) shared.push_back("--quiet");
+    const auto stage = [&](const char* app, const fs::path& dir, std::vector<std::string> args,
+                           const std::string& inputs) {
+      fs::create_directories(dir);
+      fs::remove(dir / "inputs.toml");
+      args.insert(args.end(), shared.begin(), shared.end());
+      args.insert(args.end(), {"--out", dir.string()});
+      const int code = run_stage(apps / app, args, common.quiet);
+      if (code != 0) return code;
+      io::write_file_atomically((dir / "inputs.toml").string(),
+                                [&](std::ostream& s) { s << inputs; });
+      return 0;
+    };
+
+    const fs::path pack = out / "pack", granule = out / "granule", compress = out / "compress";
+    const std::string pack_key = pack_inputs(config), granule_key = granule_inputs(config),
+                      compress_key = compress_inputs(config);
+    bool fresh = false;
+    if (!reusable(pack, pack_key, {"packing.xyzr", "pack.json"})) {
+      if (const int code = stage("agglo-pack", pack, {}, pack_key)) return code;
+      fresh = true;
+    } else if (!common.quiet) {
+      fmt::print(stderr, "agglo-run: reusing the packing in {}\n", pack.string());
+    }
+    if (fresh || !reusable(granule, granule_key, {"granule.xyzr", "granule.json"})) {
+      if (const int code = stage("agglo-extract", granule,
+                                 {"--input", (pack / "packing.xyzr").string()}, granule_key))
+        return code;
+      fresh = true;
+    } else if (!common.quiet) {
+      fmt::print(stderr, "agglo-run: reusing the granule in {}\n", granule.string());
+    }
+
+    const bool same = !fresh && read_text(compress / "inputs.toml") == compress_key;
+    if (same && fs::exists(compress / "summary.json")) {
+      if (!common.quiet)
+        fmt::print(stderr, "agglo-run: the compression in {} is already done\n", compress.string());
+    } else if (same && fs::exists(compress / "checkpoint/state.ckpt")) {
+      std::vector<std::string> args = {"--resume", compress.string()};
+      if (common.threads) args.insert(args.end(), {"--threads", std::to_string(*common.threads)});
+      if (common.quiet) args.push_back("--quiet");
+      if (const int code = run_stage(apps / "agglo-compress", args, common.quiet)) return code;
+    } else {
+      fs::remove_all(compress);
+      fs::create_directories(compress);
+      // Written first: an interrupted compression is then resumed, not restarted.
+      io::write_file_atomically((compress / "inputs.toml").string(),
+                                [&](std::ostream& s) { s << compress_key; });
+      std::vector<std::string> args = {"--granule", (granule / "granule.xyzr").string()};
+      args.insert(args.end(), shared.begin(), shared.end());
+      args.insert(args.end(), {"--out", compress.string()});
+      if (const int code = run_stage(apps / "agglo-compress", args, common.quiet)) return code;
+    }
+    if (!common.quiet) {
+      fmt::print("results in {}/ (summary.json, series.csv, run.json)\n", compress.string());
+      fmt::print("packing in {}/, granule in {}/\n", pack.string(), granule.string());
+    }
+    return g_signal != 0 ? 128 + g_signal : 0;
+  });
+}
