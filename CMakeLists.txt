@@ -20,12 +20,13 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
-# The writers need only CommonCore, CommonDataModel and IOXML (agglo_core links just those);
-# agglo-render and the render test add the rendering modules and IOImage. (No InteractionStyle:
-# the pictures are off-screen, and on Debian 12 that module drags in VTK::mpi, whose MPI::MPI_C
-# target this project never finds.)
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage FiltersCore
-             FiltersSources RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation)
+# The VTK writers need only CommonCore, CommonDataModel, CommonMisc and IOXML (agglo_core links
+# just those); agglo-render and the render test add the rendering modules and IOImage. (No
+# InteractionStyle: the pictures are off-screen, and on Debian 12 that module drags in VTK::mpi,
+# whose MPI::MPI_C target this project never finds.)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOXML IOImage
+             FiltersCore FiltersSources RenderingCore RenderingOpenGL2 RenderingFreeType
+             RenderingAnnotation)
 
 # Flags every Agglo target shares. -fno-math-errno lets GCC vectorise the pair kernel's sqrt
 # (results unchanged: errno is never read). No -ffast-math: it would break bitwise reproducibility.

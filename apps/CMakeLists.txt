@@ -17,9 +17,9 @@ endforeach()
 # agglo-render draws with VTK; vtk_module_autoinit registers the OpenGL and FreeType back ends
 # behind VTK's abstract render window and text classes.
 if(TARGET agglo-render)
-  set(AGGLO_RENDER_VTK VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOImage
+  set(AGGLO_RENDER_VTK VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::IOXML VTK::IOImage
       VTK::FiltersCore VTK::FiltersSources VTK::RenderingCore VTK::RenderingOpenGL2
-      VTK::RenderingFreeType VTK::RenderingAnnotation VTK::InteractionStyle)
+      VTK::RenderingFreeType VTK::RenderingAnnotation)
   target_link_libraries(agglo-render PRIVATE ${AGGLO_RENDER_VTK})
   vtk_module_autoinit(TARGETS agglo-render MODULES ${AGGLO_RENDER_VTK})
 endif()

@@ -4,4 +4,4 @@ target_include_directories(agglo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_compile_definitions(agglo_core PUBLIC AGGLO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(agglo_core
   PUBLIC agglo_flags OpenMP::OpenMP_CXX Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus ${VTK_LIBRARIES})
+  PRIVATE tomlplusplus::tomlplusplus VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::IOXML)

@@ -2,10 +2,12 @@
 // drawn from the configured size distribution are placed on a loose lattice in a box, and the six
 // frictionless walls close in at compress.platen_speed until the box has shrunk by
 // compress.strain_max (logarithmic strain of its edge). Writes particles.xyzr, run.json and
-// summary.json into --out.
+// summary.json into --out, and with compress.vtk_every = N > 0 VTK frames every N steps (and the
+// first and last) into --out/vtk/.
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -14,6 +16,7 @@
 #include "agglo/cells.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/io/vtk_writer.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/random.hpp"
@@ -110,12 +113,24 @@ int main(int argc, char** argv) {
           2e6 * sim.particles().max_radius(), limits.dt, limits.automatic ? " (auto)" : "", steps,
           threads);
     app::Progress progress("agglo-demo", static_cast<double>(steps), common.quiet);
+    // Frames are only read from the state, so a run with them follows the same trajectory.
+    const auto vtk_every = static_cast<std::uint64_t>(config.compress.vtk_every);
+    std::optional<io::FrameWriter> frames;
+    // Platen squares the size of the box's faces at the end: the box closes on the last frame.
+    const double half_face = 0.5 * edge0 * std::exp(-config.compress.strain_max);
+    if (vtk_every > 0) frames.emplace(common.out_dir + "/vtk", io::FrameWriterOptions{half_face});
+    const auto write_frame = [&] {
+      if (frames) frames->write(sim, {std::log(edge0 / (edge0 - 2.0 * speed * sim.time()))});
+    };
+    write_frame();
     const auto start = std::chrono::steady_clock::now();
     const std::uint64_t chunk = 200;
     for (std::uint64_t done = 0; done < steps;) {
-      const std::uint64_t now = std::min(chunk, steps - done);
+      std::uint64_t now = std::min(chunk, steps - done);
+      if (vtk_every > 0) now = std::min(now, vtk_every - done % vtk_every);
       sim.run(now);
       done += now;
+      if (vtk_every > 0 && (done % vtk_every == 0 || done == steps)) write_frame();
       const double ke = kinetic_energy(sim.particles());
       if (!std::isfinite(ke))
         throw RunError(fmt::format("the run diverged at step {} (kinetic energy {})", done, ke));
@@ -165,7 +180,8 @@ int main(int argc, char** argv) {
       fmt::print("packing fraction {:.4f}, wall pressure {:.4g} Pa, contact coordination {:.3f}\n",
                  summary["packing_fraction_box"].get<double>(), pressure,
                  summary["contact_coordination"].get<double>());
-      fmt::print("results in {}/ (particles.xyzr, run.json, summary.json)\n", out);
+      fmt::print("results in {}/ (particles.xyzr, run.json, summary.json{})\n", out,
+                 frames ? fmt::format(", vtk/ with {} frames", frames->frames()) : "");
     }
     return 0;
   });
