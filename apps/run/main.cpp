@@ -49,6 +49,10 @@ Config pack_keys(const Config& c) {
   Config k;
   k.particles = c.particles;
   k.contact = c.contact;
+  // agglo-pack compacts with pack.friction in place of contact.friction (core/src/packing.cpp),
+  // so the particle friction is no input of the packing: the points of a study that differ only
+  // in friction then share one packing and granule (SPEC §4.5).
+  k.contact.friction = ContactConfig{}.friction;
   k.pack = c.pack;
   k.run.seed = c.run.seed;
   k.run.dt = c.run.dt;
