@@ -19,6 +19,11 @@
 namespace agglo {
 namespace {
 
+void run_to_end(CompressionTest& t) {
+  while (!t.advance(1000000)) {
+  }
+}
+
 Config small_config() {
   Config c;
   c.contact.damping = DampingMode::capped;
@@ -42,7 +47,7 @@ TEST(Compression, StrainSigmaCAndPlatenStressFollowTheDefinitions) {
   CompressionTest t(c, std::move(ball));
   EXPECT_DOUBLE_EQ(t.sigma_c(), 0.072 / (sum_r / static_cast<double>(n)));
   EXPECT_NEAR(t.sigma_c(), 14400.0, 1e-6) << "SPEC §8: 14.4 kPa for 10 µm spheres";
-  t.advance(1000000);
+  run_to_end(t);
   ASSERT_EQ(t.phase(), CompressionTest::Phase::done);
   const double h0 = t.diameter(), dt = t.simulation().dt();
   for (const SeriesRow& r : t.series()) {
@@ -66,7 +71,7 @@ TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {
   c.compress.strain_max = 0.004;
   c.compress.output_every = 2000;
   CompressionTest t(c, test::fcc_ball(20e-6, 5e-6, 0.001));
-  t.advance(100000000);
+  run_to_end(t);
   // Average the last rows, once the load is well established.
   double wall = 0, internal = 0, top = 0, bottom = 0;
   int rows = 0;
@@ -128,10 +133,12 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   c.compress.strain_max = 0.01;
   CompressionTest whole(c, test::fcc_ball(15e-6, 5e-6, 0.001));
   CompressionTest first(c, test::fcc_ball(15e-6, 5e-6, 0.001));
-  first.advance(3333);  // mid-loading, between two rows
+  first.advance(3333);  // relaxing: returns when loading begins
+  first.advance(1333);  // mid-loading, between two rows
+  ASSERT_EQ(first.phase(), CompressionTest::Phase::load);
   auto resumed = CompressionTest::load(first.save(), "memory");
-  whole.advance(100000000);
-  resumed->advance(100000000);
+  run_to_end(whole);
+  run_to_end(*resumed);
   ASSERT_EQ(whole.series().size(), resumed->series().size());
   for (std::size_t k = 0; k < whole.series().size(); ++k)
     ASSERT_EQ(series_line(whole.series()[k]), series_line(resumed->series()[k])) << k;

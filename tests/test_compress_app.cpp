@@ -42,7 +42,7 @@ class CompressApp : public ::testing::Test {
     return "--granule " + granule_ + " --config " + std::string(AGGLO_SOURCE_DIR) +
            "/data/presets/paper.toml --set compress.relax_time=2e-6 --set compress.strain_max=0.02"
            " --set compress.platen_speed=0.02 --set compress.output_every=200"
-           " --set run.checkpoint_every=2000 --quiet";
+           " --set run.checkpoint_every=2000 --set compress.vtk_every=1000 --quiet";
   }
   std::string dir_, granule_;
 };
@@ -103,6 +103,15 @@ TEST_F(CompressApp, InterruptedRunResumesToTheSameBits) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_EQ(read_all(whole + "/series.csv"), read_all(part + "/series.csv"));
   EXPECT_EQ(read_all(whole + "/final.xyzr"), read_all(part + "/final.xyzr"));
+  // The resumed run's frame collections are whole: the same frames at the same times, and the
+  // last frame holds the same bytes.
+  for (const char* pvd : {"particles.pvd", "contacts.pvd", "platens.pvd"})
+    EXPECT_EQ(read_all(whole + "/vtk/" + pvd), read_all(part + "/vtk/" + pvd)) << pvd;
+  const std::string last = read_all(whole + "/vtk/particles.pvd");
+  const auto at = last.rfind("particles_");
+  ASSERT_NE(at, std::string::npos);
+  const std::string name = last.substr(at, std::string("particles_000000.vtp").size());
+  EXPECT_EQ(read_all(whole + "/vtk/" + name), read_all(part + "/vtk/" + name)) << name;
 }
 
 TEST_F(CompressApp, DamagedCheckpointIsRefusedAndKept) {

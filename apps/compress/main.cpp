@@ -1,7 +1,8 @@
 // agglo-compress: the diametrical compression of one wet granule (SPEC §4.3-4.4).
 //   agglo-compress --granule granule.xyzr --config ... --out DIR
 //   agglo-compress --resume DIR            (continues from DIR/checkpoint/, bitwise)
-// Writes run.json, series.csv, summary.json, final.xyzr and checkpoint/ into DIR. SIGINT/SIGTERM
+// Writes run.json, series.csv, summary.json, final.xyzr, checkpoint/ and (compress.vtk_every > 0)
+// vtk/ into DIR. SIGINT/SIGTERM
 // write a checkpoint and exit with 130/143.
 #include <omp.h>
 
@@ -15,6 +16,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
+#include "agglo/io/vtk_writer.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "cli.hpp"
 #include "progress.hpp"
@@ -113,18 +115,38 @@ int main(int argc, char** argv) {
     std::size_t rows_written = test->series().size();
     std::uint64_t last_steps = sim.steps_done();
     auto rate_clock = std::chrono::steady_clock::now();
+    // VTK frames every compress.vtk_every loading steps, at the start of loading and at the end.
+    const auto vtk_every = static_cast<std::uint64_t>(config.compress.vtk_every);
+    std::unique_ptr<io::FrameWriter> frames;
+    if (vtk_every > 0) {
+      io::FrameWriterOptions options;
+      options.resume = !resume_dir.empty();
+      options.resume_time = sim.time();
+      frames = std::make_unique<io::FrameWriter>(out + "/vtk", options);
+    }
+    const auto loading = [&] { return test->phase() != CompressionTest::Phase::relax; };
+    const auto chunk = [&]() -> std::uint64_t {
+      std::uint64_t n = std::min<std::uint64_t>(every_row, 200);
+      if (frames && loading()) n = std::min(n, vtk_every - test->loading_steps_done() % vtk_every);
+      return n;
+    };
     const auto advance = [&] {
       try {
-        return test->advance(std::min<std::uint64_t>(every_row, 200));
+        return test->advance(chunk());
       } catch (const DivergenceError&) {
         // A diagnostic frame of the diverged state beside the results; the last good checkpoint
         // stays as it is.
         io::write_xyzr(out + "/diverged.xyzr", sim.particles());
+        if (frames) frames->write(sim, {test->strain()});
         throw;
       }
     };
-    while (!advance()) {
+    for (;;) {
+      const bool done = advance();
       const std::uint64_t steps = sim.steps_done();
+      if (frames && loading() && (test->loading_steps_done() % vtk_every == 0 || done))
+        frames->write(sim, {test->strain()});
+      if (done) break;
       if (every_checkpoint > 0 && steps / every_checkpoint != last_steps / every_checkpoint)
         checkpoint();
       if (test->series().size() != rows_written) {
@@ -162,7 +184,9 @@ int main(int argc, char** argv) {
         summary["peak_strain"].get<double>(),
         summary["peak_found"].get<bool>() ? "" : " (no peak: still rising)"));
     if (!common.quiet)
-      fmt::print("results in {}/ (summary.json, series.csv, run.json, final.xyzr)\n", out);
+      fmt::print("results in {}/ (summary.json, series.csv, run.json, final.xyzr){}\n", out,
+                 frames ? fmt::format("; ParaView: open {}/vtk/particles.pvd and contacts.pvd", out)
+                        : std::string());
     return 0;
   });
 }

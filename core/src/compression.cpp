@@ -120,7 +120,7 @@ bool CompressionTest::advance(std::uint64_t steps) {
     if (phase_ == Phase::relax) {
       if (sim.steps_done() >= relax_steps_max_) {
         start_loading();
-        continue;
+        return false;  // observers see the start of loading
       }
       sim.step();
       --left;
@@ -130,6 +130,7 @@ bool CompressionTest::advance(std::uint64_t steps) {
         if (per_particle < relax_energy_) {
           relaxed_ = true;
           start_loading();
+          return false;  // observers see the start of loading
         }
       }
       continue;

@@ -55,7 +55,8 @@ class CompressionTest {
   // Places the platens, checks the time step (InputError if unstable), activates the liquid.
   CompressionTest(const Config& config, ParticleStore granule);
 
-  // Runs at most `steps` steps, switching phase when a phase ends; true once done.
+  // Runs at most `steps` steps; returns early (false) when loading begins, so observers see its
+  // first state; true once done.
   bool advance(std::uint64_t steps);
 
   Phase phase() const { return phase_; }
