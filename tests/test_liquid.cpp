@@ -18,8 +18,7 @@ namespace agglo {
 namespace {
 
 // The SPEC's rule read literally: try every N from the largest down; N qualifies when the N
-// smallest gaps are all below h_max(V_L/N) = (1 + theta/2) (V_L/N)^(1/3) and the N-th and
-// (N+1)-th gaps differ (a tie is never split).
+// smallest gaps are all below h_max(V_L/N) = (1 + theta/2) (V_L/N)^(1/3).
 std::size_t brute_force_bond_count(std::vector<double> gaps, double total, double theta) {
   std::sort(gaps.begin(), gaps.end());
   for (std::size_t n = gaps.size(); n >= 1; --n) {
@@ -27,8 +26,7 @@ std::size_t brute_force_bond_count(std::vector<double> gaps, double total, doubl
     bool all_below = true;
     for (std::size_t k = 0; k < n; ++k)
       all_below = all_below && gaps[k] < h_max;
-    const bool splits_tie = n < gaps.size() && gaps[n - 1] == gaps[n];
-    if (all_below && !splits_tie) return n;
+    if (all_below) return n;
   }
   return 0;
 }
@@ -55,11 +53,12 @@ TEST(UniformFixedPoint, EdgeCases) {
   EXPECT_EQ(uniform_bond_count({1e-3}, 1e-15, 0.0), 0u) << "one pair, too far";
   EXPECT_EQ(uniform_bond_count({5e-6}, 1e-15, 0.0), 1u) << "one pair within cbrt(V_L) = 1e-5";
   EXPECT_EQ(uniform_bond_count({-1e-9, 1e-6}, 0.0, 0.0), 0u) << "no liquid, no bonds";
-  // Three pairs at the same gap: h_max(V/3) = 6.93e-6 is below it, h_max(V/2) above: bonding two of
-  // the three would split the tie, so none is bonded... unless one qualifies alone with a smaller
-  // gap.
-  EXPECT_EQ(uniform_bond_count({7e-6, 7e-6, 7e-6}, 1e-15, 0.0), 0u);
-  EXPECT_EQ(uniform_bond_count({1e-6, 7e-6, 7e-6, 7e-6}, 1e-15, 0.0), 1u);
+  // Three pairs at the same gap: h_max(V/3) = 6.93e-6 is below it, h_max(V/2) = 7.94e-6 above:
+  // two of the three are bonded (which two: the first by pair key, see MatchesBruteForce...).
+  EXPECT_EQ(uniform_bond_count({7e-6, 7e-6, 7e-6}, 1e-15, 0.0), 2u);
+  EXPECT_EQ(uniform_bond_count({1e-6, 7e-6, 7e-6, 7e-6}, 1e-15, 0.0), 2u);
+  // A perfect lattice (all gaps equal) is bonded, not left dry.
+  EXPECT_EQ(uniform_bond_count(std::vector<double>(10, 1e-6), 1e-15, 0.0), 10u);
   // Everything in contact: all bonded whatever V_L.
   EXPECT_EQ(uniform_bond_count(std::vector<double>(1000, -1e-9), 1e-30, 0.0), 1000u);
 }
@@ -338,6 +337,37 @@ TEST(CapillaryOfBond, AgreesWithEquations2To4WrittenOut) {
             << "theta " << theta << " rj " << rj << " h/h_max " << f;
       }
     }
+}
+
+}  // namespace
+}  // namespace agglo
+
+namespace agglo {
+namespace {
+
+TEST(LiquidAcrossRebuilds, ABondTheListDropsStaysOnItsParticlesAsFilms) {
+  // With updates far apart a separating pair outruns its rupture check and leaves the list at a
+  // rebuild: its liquid must stay in the audit, as films in the ratio of the radii.
+  ParticleStore p;
+  p.add(0, {0, 0, 0}, 5e-6, 2600);
+  p.add(1, {8e-6 + 1e-8, 0, 0}, 3e-6, 2600);
+  ContactParams c;
+  c.kappa = 0.45;
+  const double total = liquid_volume(p, 0.018);
+  Simulation sim(std::move(p), c, 1e-9, 0.5e-6);
+  LiquidParams lp;
+  lp.mode = LiquidMode::local;
+  lp.total_volume = total;
+  lp.update_every = 100000;
+  sim.activate_liquid(lp);
+  ASSERT_DOUBLE_EQ(sim.pair_state().bond_volume[0], total);
+  sim.particles().set_velocity(1, {20.0, 0, 0});  // 20 nm a step: out of range within 1000 steps
+  sim.run(2000);
+  EXPECT_EQ(sim.pairs().size(), 0u);
+  EXPECT_EQ(sim.lost_bonds(), 1u);
+  EXPECT_NEAR(sim.liquid()->free_liquid()[0], total * 5.0 / 8.0, 1e-15 * total);
+  EXPECT_NEAR(sim.liquid()->free_liquid()[1], total * 3.0 / 8.0, 1e-15 * total);
+  EXPECT_LT(sim.liquid()->audit(sim), 1e-15);
 }
 
 }  // namespace

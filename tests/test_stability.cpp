@@ -38,9 +38,12 @@ double mass(double r) {
   return 2600.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
 
-TEST(StabilityLimits, FrictionlessDampingLimitIsTwelveContactsOnTheSmallestSphere) {
+TEST(StabilityLimits, NormalDampingLimitIsTwelveContactsOnTheSmallestSphere) {
+  // SPEC's number is for the normal dashpot alone: no tangential damping.
   ContactParams c = table1();
   c.friction = 0.0;
+  c.gamma_t = 0.0;
+  c.k_t = 100.0;
   SizeClasses s = sizes(5.0);
   s.wall_friction = 0.0;
   const StabilityLimits l = stability_limits(c, s);
@@ -53,7 +56,28 @@ TEST(StabilityLimits, FrictionlessDampingLimitIsTwelveContactsOnTheSmallestSpher
   EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-20);
 }
 
-TEST(StabilityLimits, FrictionCountsTheTangentialDashpotWithSpin) {
+TEST(StabilityLimits, TheStepDoesNotDependOnFriction) {
+  // Every point of a friction sweep runs at the same step.
+  ContactParams a = table1(), b = table1();
+  a.friction = 0.0;
+  b.friction = 1.0;
+  for (double ratio : {1.0, 2.0, 5.0}) {
+    const StabilityLimits la = stability_limits(a, sizes(ratio)),
+                          lb = stability_limits(b, sizes(ratio));
+    EXPECT_EQ(la.dt_damping, lb.dt_damping) << ratio;
+    EXPECT_EQ(la.dt_spring, lb.dt_spring) << ratio;
+  }
+}
+
+TEST(StabilityLimits, RoundTripThroughJson) {
+  ContactParams c = table1();
+  c.damping = DampingMode::capped;
+  const StabilityLimits l = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
+  ASSERT_FALSE(l.capped.empty());
+  EXPECT_EQ(StabilityLimits::from_json(l.to_json()).to_json(), l.to_json());
+}
+
+TEST(StabilityLimits, TheTangentialDashpotCountsWithSpin) {
   const StabilityLimits l = stability_limits(table1(), sizes(1.0));
   // 12 contacts, tangential rate 3.5 gamma_t / m for a sphere of 10 µm.
   EXPECT_NEAR(l.dt_damping, 2.0 * mass(5e-6) / (12 * 3.5 * 5e-5), 1e-20);
@@ -118,6 +142,7 @@ TEST(TimeStep, CappedAutoAtSizeRatioFiveRunsAndStaysBounded) {
 double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
   ContactParams c = table1();
   c.friction = 0.0;
+  c.gamma_t = 0.0;  // frictionless: only the normal dashpot acts, as in SPEC's experiment
   SizeClasses s = sizes(5.0);
   s.r_max = s.r_min;
   s.wall_friction = 0.0;

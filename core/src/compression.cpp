@@ -8,6 +8,7 @@
 
 #include "agglo/cells.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/granule.hpp"
 #include "agglo/io/binary.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/peak.hpp"
@@ -17,7 +18,7 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kProtocolTag = 0x41435031;  // "ACP1"
+constexpr std::uint32_t kProtocolTag = 0x41435032;  // "ACP2"
 constexpr std::uint64_t kRelaxCheckEvery = 100;
 constexpr double kRelaxEnergyFraction = 1e-4;
 
@@ -39,17 +40,17 @@ double highest_surface(const ParticleStore& p) {
 std::string series_header() {
   return "step,time,strain,gap,force_top,force_bottom,stress_wall,stress_internal,"
          "stress_internal_sphere,stress_ratio,wet_coordination,contact_coordination,bonds,"
-         "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit";
+         "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit,packing_fraction";
 }
 
 std::string series_line(const SeriesRow& r) {
   return fmt::format(
       "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-      "{},{},{},{:.17g},{:.17g},{:.17g}",
+      "{},{},{},{:.17g},{:.17g},{:.17g},{:.17g}",
       r.step, r.time, r.strain, r.gap, r.force_top, r.force_bottom, r.stress_wall,
       r.stress_internal, r.stress_internal_sphere, r.stress_ratio, r.wet_coordination,
       r.contact_coordination, r.bonds, r.bonds_formed, r.bonds_broken, r.kinetic_energy,
-      r.liquid_total, r.liquid_audit);
+      r.liquid_total, r.liquid_audit, r.packing_fraction);
 }
 
 CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : config_(config) {
@@ -139,7 +140,7 @@ bool CompressionTest::advance(std::uint64_t steps) {
     --left;
     const std::uint64_t done = loading_steps_done();
     const auto every = static_cast<std::uint64_t>(config_.compress.output_every);
-    if (done % every == 0 || done == loading_steps_) series_.push_back(measure());
+    if (done % every == 0 || done == loading_steps_) record_row();
     if (done >= loading_steps_) phase_ = Phase::done;
   }
   return phase_ == Phase::done;
@@ -171,6 +172,9 @@ void CompressionTest::start_loading() {
       1, static_cast<std::uint64_t>(std::ceil(travel / platen_speed_ / sim.dt())));
   load_start_step_ = sim.steps_done();
   phase_ = Phase::load;
+  const GranuleMeasures granule = granule_measures(sim.particles());
+  start_phi_ = granule.packing_fraction;
+  start_phi_outer_ = granule.packing_fraction_outer;
   if (const LiquidBonds* l = sim.liquid()) {
     const LiquidCounters c = l->counters(sim);
     start_wet_z_ = c.wet_coordination;
@@ -179,6 +183,13 @@ void CompressionTest::start_loading() {
     start_contact_z_ = 2.0 * static_cast<double>(contact_count(sim.pair_forces())) /
                        static_cast<double>(sim.particles().size());
   }
+  record_row();
+}
+
+void CompressionTest::record_row() {
+  // Every row's liquid audit counts towards the run's maximum (SPEC §3: checked every output
+  // interval in release builds, every step in debug ones).
+  if (LiquidBonds* l = sim_->liquid()) l->audit(*sim_);
   series_.push_back(measure());
 }
 
@@ -211,6 +222,7 @@ SeriesRow CompressionTest::measure() const {
   r.stress_internal_sphere = moment / (std::numbers::pi * std::pow(diameter_, 3) / 6.0);
   r.stress_ratio = sigma_c_ > 0.0 ? r.stress_wall / sigma_c_ : 0.0;
   r.kinetic_energy = kinetic_energy(sim.particles());
+  r.packing_fraction = granule_measures(sim.particles()).packing_fraction;
   const double n = static_cast<double>(sim.particles().size());
   if (const LiquidBonds* l = sim.liquid()) {
     const LiquidCounters c = l->counters(sim);
@@ -261,6 +273,7 @@ nlohmann::json CompressionTest::summary_json() const {
           {"peak_strain", peak.strain},
           {"sigma_c", sigma_c_},
           {"packing_fraction", start_phi_},
+          {"packing_fraction_outer", start_phi_outer_},
           {"wet_coordination", start_wet_z_},
           {"contact_coordination", start_contact_z_},
           {"particles", sim.particles().size()},
@@ -283,13 +296,13 @@ std::string CompressionTest::save() const {
   w.put_string(to_toml(config_));
   w.put_string(limits_.to_json().dump());
   sim_->save(w);
-  w.put(phase_);
-  w.put(relaxed_);
+  w.put(static_cast<std::uint8_t>(phase_));
+  w.put(static_cast<std::uint8_t>(relaxed_ ? 1 : 0));
   w.put<std::uint64_t>(top_);
   w.put<std::uint64_t>(bottom_);
   for (double v :
        {h0_, diameter_, mean_radius_, sigma_c_, platen_speed_, inertial_number_, liquid_volume_,
-        relax_energy_, start_phi_, start_wet_z_, start_contact_z_, wall_seconds_})
+        relax_energy_, start_phi_, start_phi_outer_, start_wet_z_, start_contact_z_, wall_seconds_})
     w.put(v);
   for (std::uint64_t v : {relax_steps_max_, load_start_step_, loading_steps_})
     w.put(v);
@@ -305,25 +318,25 @@ std::unique_ptr<CompressionTest> CompressionTest::load(const std::string& payloa
   std::unique_ptr<CompressionTest> t(new CompressionTest());
   t->config_ = parse_config(r.get_string(), origin + " (its configuration)");
   const nlohmann::json limits = nlohmann::json::parse(r.get_string(), nullptr, false);
-  if (limits.is_discarded()) throw InputError(origin + ": damaged (stability record)");
-  t->limits_.dt = limits.value("dt", 0.0);
-  t->limits_.automatic = limits.value("dt_auto", false);
-  t->limits_.dt_damping = limits.value("dt_limit_damping", 0.0);
-  t->limits_.radius_damping = limits.value("dt_limit_damping_radius", 0.0);
-  t->limits_.contacts_damping = limits.value("dt_limit_damping_contacts", 0);
-  t->limits_.dt_spring = limits.value("dt_limit_spring", 0.0);
-  t->limits_.radius_spring = limits.value("dt_limit_spring_radius", 0.0);
+  try {
+    t->limits_ = StabilityLimits::from_json(limits);
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(origin + ": damaged (stability record)");
+  }
   t->sim_ = Simulation::load(r);
-  t->phase_ = r.get<Phase>();
-  if (static_cast<int>(t->phase_) > 2) throw InputError(origin + ": damaged (phase)");
-  t->relaxed_ = r.get<bool>();
+  const auto phase = r.get<std::uint8_t>();
+  if (phase > static_cast<std::uint8_t>(Phase::done))
+    throw InputError(origin + ": damaged (phase)");
+  t->phase_ = static_cast<Phase>(phase);
+  t->relaxed_ = r.get<std::uint8_t>() != 0;
   t->top_ = r.get<std::uint64_t>();
   t->bottom_ = r.get<std::uint64_t>();
   if (t->top_ >= t->sim_->walls().size() || t->bottom_ >= t->sim_->walls().size())
     throw InputError(origin + ": damaged (platens)");
-  for (double* v : {&t->h0_, &t->diameter_, &t->mean_radius_, &t->sigma_c_, &t->platen_speed_,
-                    &t->inertial_number_, &t->liquid_volume_, &t->relax_energy_, &t->start_phi_,
-                    &t->start_wet_z_, &t->start_contact_z_, &t->wall_seconds_})
+  for (double* v :
+       {&t->h0_, &t->diameter_, &t->mean_radius_, &t->sigma_c_, &t->platen_speed_,
+        &t->inertial_number_, &t->liquid_volume_, &t->relax_energy_, &t->start_phi_,
+        &t->start_phi_outer_, &t->start_wet_z_, &t->start_contact_z_, &t->wall_seconds_})
     *v = r.get<double>();
   for (std::uint64_t* v : {&t->relax_steps_max_, &t->load_start_step_, &t->loading_steps_})
     *v = r.get<std::uint64_t>();

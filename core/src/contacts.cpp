@@ -28,6 +28,8 @@ PairState::CarryReport PairState::carry_over(const std::vector<std::uint64_t>& o
     if (bond_volume[old] > 0.0) {
       ++report.lost_bonds;
       report.lost_bond_volume += bond_volume[old];
+      report.lost.push_back({static_cast<int>(old_keys[old] >> 32),
+                             static_cast<int>(old_keys[old] & 0xffffffffu), bond_volume[old]});
     }
   };
   for (std::size_t b = 0; b < new_list.size(); ++b) {

@@ -15,6 +15,10 @@ namespace agglo {
 
 namespace {
 
+// The pair list reaches this much beyond the longest h_max in use, so that a slowly growing h_max
+// does not rebuild the list every step.
+constexpr double kRangeMargin = 1.25;
+
 // The pairs sorted by (gap, index). Gaps move little from one step to the next, so an insertion
 // sort of the last order costs about one pass; after a rebuild the pairs are new and sorted anew.
 void sort_by_gap(std::vector<int>& order, const AlignedVector<double>& gap, bool fresh) {
@@ -56,9 +60,6 @@ std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double conta
     else
       hi = mid - 1;
   }
-  // Never split a tie: fewer bonds only lengthen h_max, so the smaller set still qualifies.
-  while (lo > 0 && lo < m && gap(lo - 1) == gap(lo))
-    --lo;
   return lo;
 }
 
@@ -100,16 +101,26 @@ void LiquidBonds::after_forces(Simulation& sim) {
 #endif
 }
 
+void LiquidBonds::keep_as_films(const ParticleStore& particles,
+                                const std::vector<PairState::CarryReport::LostBond>& lost) {
+  for (const auto& b : lost) {
+    const double ri = particles.radius[b.first], rj = particles.radius[b.second];
+    const double share = b.volume * ri / (ri + rj);
+    free_[b.first] += share;
+    free_[b.second] += b.volume - share;
+  }
+}
+
 bool LiquidBonds::ensure_range(Simulation& sim, double largest_bond) {
   if (!(largest_bond > 0.0)) return false;
   const double needed = rupture_distance(params_.contact_angle, largest_bond);
   if (needed <= sim.pairs().range()) return false;
-  // A margin, so that a slowly growing h_max does not rebuild the list every step.
-  sim.set_interaction_range(1.25 * needed);
+  sim.set_interaction_range(kRangeMargin * needed);
   return true;
 }
 
 void LiquidBonds::update_uniform(Simulation& sim) {
+  bool widened = false;
   for (;;) {
     const AlignedVector<double>& gap = sim.pair_forces().gap;
     const bool fresh = order_builds_ != sim.pairs().builds() || order_.size() != gap.size();
@@ -121,7 +132,18 @@ void LiquidBonds::update_uniform(Simulation& sim) {
     const double volume =
         params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
     // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
-    if (ensure_range(sim, volume)) continue;
+    if (ensure_range(sim, volume)) {
+      widened = true;
+      continue;
+    }
+    // A widening sized on an estimate of N is set again from the exact N, so the range (and with
+    // it every later decision) depends on the state alone, not on when the list was built: a
+    // resumed run widens exactly as the uninterrupted one.
+    const double canonical = kRangeMargin * rupture_distance(params_.contact_angle, volume);
+    if (widened && canonical != sim.pairs().range()) {
+      sim.set_interaction_range(canonical);
+      continue;
+    }
 
     AlignedVector<double>& v = sim.pair_state().bond_volume;
     const std::size_t m = order_.size();

@@ -14,7 +14,7 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d31;  // "ASM1"
+constexpr std::uint32_t kStateTag = 0x41534d32;  // "ASM2"
 
 template <class F>
 void each_field(ParticleStore& p, F f) {
@@ -36,6 +36,44 @@ Vec3 get_vec3(io::BinaryReader& r) {
   return v;
 }
 
+// Field by field, so no padding byte reaches the file: two identical runs write identical bytes.
+void put_params(io::BinaryWriter& w, const ContactParams& c) {
+  for (double v : {c.k_n, c.k_t, c.gamma_n, c.gamma_t, c.friction, c.damping_ratio, c.kappa,
+                   c.contact_angle, c.lambda_prefactor})
+    w.put(v);
+  w.put(static_cast<std::uint8_t>(c.damping));
+}
+ContactParams get_params(io::BinaryReader& r) {
+  ContactParams c;
+  for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
+                    &c.contact_angle, &c.lambda_prefactor})
+    *v = r.get<double>();
+  const auto mode = r.get<std::uint8_t>();
+  if (mode > static_cast<std::uint8_t>(DampingMode::capped))
+    throw InputError(r.origin() + ": damaged (damping mode)");
+  c.damping = static_cast<DampingMode>(mode);
+  return c;
+}
+void put_liquid_params(io::BinaryWriter& w, const LiquidParams& p) {
+  w.put(static_cast<std::uint8_t>(p.mode));
+  w.put(p.total_volume);
+  w.put(static_cast<std::int64_t>(p.update_every));
+  w.put(p.contact_angle);
+}
+LiquidParams get_liquid_params(io::BinaryReader& r) {
+  LiquidParams p;
+  const auto mode = r.get<std::uint8_t>();
+  if (mode > static_cast<std::uint8_t>(LiquidMode::local))
+    throw InputError(r.origin() + ": damaged (liquid mode)");
+  p.mode = static_cast<LiquidMode>(mode);
+  p.total_volume = r.get<double>();
+  const auto every = r.get<std::int64_t>();
+  if (every < 1 || every > INT32_MAX) throw InputError(r.origin() + ": damaged (liquid update)");
+  p.update_every = static_cast<int>(every);
+  p.contact_angle = r.get<double>();
+  return p;
+}
+
 }  // namespace
 
 struct SimulationCodec {
@@ -44,7 +82,7 @@ struct SimulationCodec {
     ParticleStore& p = const_cast<ParticleStore&>(s.particles_);  // read only
     each_field(p, [&](auto& v) { w.put_vector(v); });
     w.put_vector(p.id);
-    w.put(s.params_);
+    put_params(w, s.params_);
     w.put(s.dt_);
     w.put(s.skin_);
     w.put(s.range_);
@@ -73,7 +111,7 @@ struct SimulationCodec {
     w.put<std::uint8_t>(s.liquid_ ? 1 : 0);
     if (s.liquid_) {
       const LiquidBonds& l = *s.liquid_;
-      w.put(l.params_);
+      put_liquid_params(w, l.params_);
       w.put_vector(l.free_);
       w.put(l.formed_);
       w.put(l.broken_);
@@ -94,7 +132,7 @@ struct SimulationCodec {
     if (!consistent || n == 0)
       throw InputError(r.origin() + ": damaged (inconsistent particle arrays)");
     const ParticleStore saved = p;
-    const auto params = r.get<ContactParams>();
+    const ContactParams params = get_params(r);
     const auto dt = r.get<double>();
     const auto skin = r.get<double>();
     const auto range = r.get<double>();
@@ -139,7 +177,7 @@ struct SimulationCodec {
     s.state_ = std::move(state);
     s.state_.carry_over(keys, s.pairs_);
     if (r.get<std::uint8_t>() != 0) {
-      const auto lp = r.get<LiquidParams>();
+      const LiquidParams lp = get_liquid_params(r);
       auto liquid = std::make_unique<LiquidBonds>(lp);
       r.get_vector(liquid->free_);
       if (liquid->free_.size() != n) throw InputError(r.origin() + ": damaged (free liquid)");

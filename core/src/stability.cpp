@@ -48,7 +48,8 @@ std::string micro(double metres) {
 
 StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
   StabilityLimits out;
-  const bool frictional = c.friction > 0.0 || s.wall_friction > 0.0;
+  // The tangential channel counts whatever the friction: a friction sweep then runs every point
+  // at the same step (at mu = 0 it carries no force, and the step is only smaller than needed).
   const std::vector<double> radii = sample_radii(s);
   std::vector<double> partners = radii;
   partners.push_back(kWall);
@@ -64,7 +65,7 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
           (q == kWall || q >= r))
         out.capped.push_back({r, q, gn, gt});
       const int z = max_contacts(r, q);
-      const double rate = z * std::max(gn, frictional ? kSphereTangentialMobility * gt : 0.0) / m;
+      const double rate = z * std::max(gn, kSphereTangentialMobility * gt) / m;
       const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
       if (limit < out.dt_damping) {
         out.dt_damping = limit;
@@ -75,7 +76,7 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
   }
   const double r = s.r_min;
   const double m_eff = 0.5 * sphere_mass(r, s.density);
-  const double k = std::max(c.k_n, frictional ? kSphereTangentialMobility * c.k_t : 0.0);
+  const double k = std::max(c.k_n, kSphereTangentialMobility * c.k_t);
   out.dt_spring = kSpringSafety * std::sqrt(m_eff / k);
   out.radius_spring = r;
   out.stiffness_spring = k;
@@ -114,6 +115,27 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
   return out;
 }
 
+StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
+  StabilityLimits l;
+  l.dt = j.at("dt").get<double>();
+  l.automatic = j.at("dt_auto").get<bool>();
+  l.dt_damping = j.at("dt_limit_damping").get<double>();
+  l.radius_damping = j.at("dt_limit_damping_radius").get<double>();
+  l.contacts_damping = j.at("dt_limit_damping_contacts").get<int>();
+  l.dt_spring = j.at("dt_limit_spring").get<double>();
+  l.radius_spring = j.at("dt_limit_spring_radius").get<double>();
+  l.stiffness_spring = j.at("dt_limit_spring_stiffness").get<double>();
+  for (const nlohmann::json& k : j.at("capped_pair_classes")) {
+    CappedPairClass c;
+    c.radius_i = k.at("radius_i").get<double>();
+    c.radius_j = k.at("radius_j").is_string() ? -1.0 : k.at("radius_j").get<double>();
+    c.gamma_n = k.at("gamma_n").get<double>();
+    c.gamma_t = k.at("gamma_t").get<double>();
+    l.capped.push_back(c);
+  }
+  return l;
+}
+
 nlohmann::json StabilityLimits::to_json() const {
   nlohmann::json j;
   j["dt"] = dt;
@@ -123,6 +145,7 @@ nlohmann::json StabilityLimits::to_json() const {
   j["dt_limit_damping_contacts"] = contacts_damping;
   j["dt_limit_spring"] = dt_spring;
   j["dt_limit_spring_radius"] = radius_spring;
+  j["dt_limit_spring_stiffness"] = stiffness_spring;
   j["capped_pair_classes"] = nlohmann::json::array();
   for (const CappedPairClass& k : capped) {
     j["capped_pair_classes"].push_back(

@@ -34,13 +34,17 @@ std::size_t Simulation::add_wall(PlanarWall wall) {
 void Simulation::set_interaction_range(double range) {
   range_ = range;
   rebuild_pairs();
-  prime_forces();
+  refresh_pair_forces();
 }
 
 void Simulation::rebuild_pairs() {
   const std::vector<std::uint64_t> old_keys = pair_keys(pairs_);
   pairs_.build(particles_, range_, skin_);
-  lost_bonds_ += state_.carry_over(old_keys, pairs_).lost_bonds;
+  const PairState::CarryReport report = state_.carry_over(old_keys, pairs_);
+  lost_bonds_ += report.lost_bonds;
+  // Cannot happen while the range covers every bond's h_max; if it ever does, the liquid stays
+  // on the two particles as films rather than vanishing (the audit stays exact).
+  if (liquid_ && !report.lost.empty()) liquid_->keep_as_films(particles_, report.lost);
 }
 
 void Simulation::compute_forces(double spring_dt) {
@@ -56,7 +60,23 @@ void Simulation::set_gravity(Vec3 gravity) {
 }
 
 void Simulation::prime_forces() {
-  compute_forces(0.0);
+  // The contact state (springs) must not change: evaluate on copies, keep only the forces.
+  PairState springs = state_;
+  std::vector<WallContacts> wall_springs = wall_contacts_;
+  compute_pair_forces(particles_, pairs_, springs, params_, 0.0, pair_forces_);
+  gather_pair_forces(particles_, pairs_, pair_forces_);
+  add_wall_forces(particles_, walls_, wall_springs, params_, 0.0);
+  for (std::size_t w = 0; w < wall_contacts_.size(); ++w) {
+    wall_contacts_[w].force_x = std::move(wall_springs[w].force_x);
+    wall_contacts_[w].force_y = std::move(wall_springs[w].force_y);
+    wall_contacts_[w].force_z = std::move(wall_springs[w].force_z);
+  }
+  if (norm2(gravity_) > 0.0) add_body_acceleration(particles_, gravity_);
+}
+
+void Simulation::refresh_pair_forces() {
+  PairState springs = state_;
+  compute_pair_forces(particles_, pairs_, springs, params_, 0.0, pair_forces_);
 }
 
 void Simulation::half_kick() {

@@ -39,9 +39,10 @@ struct SeriesRow {
   double wet_coordination = 0;
   double contact_coordination = 0;
   std::uint64_t bonds = 0, bonds_formed = 0, bonds_broken = 0;
-  double kinetic_energy = 0;  // (J)
-  double liquid_total = 0;    // sum of bonds and films (m^3)
-  double liquid_audit = 0;    // its relative error
+  double kinetic_energy = 0;    // (J)
+  double liquid_total = 0;      // sum of bonds and films (m^3)
+  double liquid_audit = 0;      // its relative error
+  double packing_fraction = 0;  // inside the sphere of radius D/2 - d_max (SPEC §4.4)
 };
 
 // Column names of series.csv, in order, and one row as CSV text.
@@ -96,6 +97,7 @@ class CompressionTest {
  private:
   CompressionTest() = default;
   void start_loading();
+  void record_row();
   void derive(const Config& config);
 
   Config config_;
@@ -108,7 +110,7 @@ class CompressionTest {
   double platen_speed_ = 0, inertial_number_ = 0, liquid_volume_ = 0;
   double relax_energy_ = 0;  // kinetic energy per particle that counts as at rest (J)
   std::uint64_t relax_steps_max_ = 0, load_start_step_ = 0, loading_steps_ = 0;
-  double start_phi_ = 0, start_wet_z_ = 0, start_contact_z_ = 0;
+  double start_phi_ = 0, start_phi_outer_ = 0, start_wet_z_ = 0, start_contact_z_ = 0;
   double wall_seconds_ = 0;
   std::vector<SeriesRow> series_;
 };

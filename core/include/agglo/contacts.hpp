@@ -23,6 +23,11 @@ struct PairState {
     std::size_t lost_springs = 0;  // pairs with a spring that the new list no longer holds
     std::size_t lost_bonds = 0;    // ... with a bond: must stay 0 (the cutoff covers h_max)
     double lost_bond_volume = 0;   // (m^3)
+    struct LostBond {
+      int first, second;  // particle indices
+      double volume;      // (m^3)
+    };
+    std::vector<LostBond> lost;  // the bonds themselves, in key order
   };
   // Moves the state of the pairs listed by old_keys (ascending) onto new_list; pairs new to the
   // list start with no spring and no bond.

@@ -17,6 +17,8 @@
 
 #include "agglo/aligned.hpp"
 #include "agglo/config.hpp"
+#include "agglo/contacts.hpp"
+#include "agglo/particles.hpp"
 
 namespace agglo {
 
@@ -40,9 +42,9 @@ struct LiquidCounters {
 };
 
 // The uniform fixed point (SPEC §3) on gaps sorted ascending: the largest N such that the N
-// smallest gaps are all < h_max(V_L / N). A tie is never split: pairs at the same gap are bonded
-// together or not at all, so the result does not depend on how equal gaps are ordered.
-// Returns N (0 when no gap qualifies).
+// smallest gaps are all < h_max(V_L / N). Returns N (0 when no gap qualifies). Pairs at equal
+// gaps are taken in pair-key order (the sort is by gap, then pair index), so a tie that the
+// rule splits is split the same way on any thread count.
 std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double total_volume,
                                double contact_angle);
 
@@ -54,6 +56,10 @@ class LiquidBonds {
   void activate(Simulation& sim);
   // Called by the stepper after each force phase.
   void after_forces(Simulation& sim);
+  // Liquid of bonds a rebuild could not carry (never while the range covers every h_max): put on
+  // the two particles as films, in the ratio of their radii, so none is lost.
+  void keep_as_films(const ParticleStore& particles,
+                     const std::vector<PairState::CarryReport::LostBond>& lost);
 
   // |sum of bonds + sum of free liquid - V_L| / V_L now; also folds it into max_audit_error().
   double audit(const Simulation& sim);

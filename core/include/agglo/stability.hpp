@@ -9,11 +9,12 @@
 //    particle, the sum over all the contacts it can have at once. A sphere of radius R touched by
 //    spheres of radius s >= R (or walls) has at most 12 contacts (the kissing number); by smaller
 //    ones at most 12 (1 - cos 30deg)/(1 - cos a), sin a = s/(R + s), the equal-sphere count scaled
-//    by the solid angle each neighbour covers. The worst neighbour size is taken for each R. With
-//    friction, the tangential dashpot acts on a contact point whose mobility includes spin:
-//    1/m + R^2/I = 3.5/m for a sphere, so its rate counts 3.5 times.
+//    by the solid angle each neighbour covers. The worst neighbour size is taken for each R. The
+//    tangential dashpot acts on a contact point whose mobility includes spin: 1/m + R^2/I = 3.5/m
+//    for a sphere, so its rate counts 3.5 times. It counts whatever the friction (at mu = 0 it
+//    carries no force), so that every point of a friction sweep runs at the same step.
 //  - spring: dt <= c sqrt(m*/k) for the lightest pair, c = 0.1 (31 steps a contact duration), with
-//    k = max(k_n, 3.5 k_t) (the tangential mode with spin, when friction is on).
+//    k = max(k_n, 3.5 k_t) (the tangential mode with spin).
 // dt = "auto" takes min(dt_max, 0.8 x damping limit, spring limit).
 #include <optional>
 #include <string>
@@ -33,7 +34,7 @@ inline constexpr double kSphereTangentialMobility = 3.5;  // m (1/m + R^2/I) for
 struct SizeClasses {
   double r_min = 0, r_max = 0;  // (m)
   double density = 0;           // (kg/m^3)
-  double wall_friction = 0;     // friction at walls, for the tangential channel
+  double wall_friction = 0;     // unused: the tangential channel counts whatever the friction
 };
 
 // A pair class (by radii) whose damping the "capped" mode lowered.
@@ -53,6 +54,8 @@ struct StabilityLimits {
   bool automatic = false;       // dt = "auto"
   std::vector<CappedPairClass> capped;
   nlohmann::json to_json() const;
+  // The inverse of to_json() (throws nlohmann::json exceptions on a malformed record).
+  static StabilityLimits from_json(const nlohmann::json& j);
 };
 
 // The limits alone (dt left 0).

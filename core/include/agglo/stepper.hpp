@@ -49,7 +49,8 @@ class Simulation {
   std::size_t add_wall(PlanarWall wall);
 
   // The longest interaction beyond contact (m): the pair list covers it, so no pair that can
-  // interact (a liquid bond at a distance) is ever missing from the list. Rebuilds the list.
+  // interact (a liquid bond at a distance) is ever missing from the list. Rebuilds the list and
+  // refreshes the per-pair forces; the particles' forces and the contact state are untouched.
   void set_interaction_range(double range);
 
   // A uniform body acceleration (m/s^2); none by default (SPEC §2: 1e-5 of the capillary force).
@@ -66,9 +67,12 @@ class Simulation {
   void step();
   void run(std::uint64_t steps);
 
-  // Evaluates forces at the current state without advancing springs (for a new scene; called by
-  // the constructor and by set_interaction_range()).
+  // Evaluates the particles' and walls' forces at the current state, leaving the contact state
+  // (tangential springs) exactly as it is: for a new scene, or after a wall was moved by hand.
   void prime_forces();
+  // Re-evaluates only the per-pair forces and gaps that observers read (after a rebuild in the
+  // middle of a step), leaving the particles' forces and the contact state alone.
+  void refresh_pair_forces();
 
   const ParticleStore& particles() const { return particles_; }
   ParticleStore& particles() { return particles_; }
