@@ -1,6 +1,6 @@
-// agglo-extract: step 2 of the protocol (SPEC §4.2). Cuts from the centre of a packing the
-// sphere holding granule.particles whole particles, recentres it at the origin at rest, and
-// writes granule.xyzr and granule.json (SPEC §4.4's measures) into --out.
+// agglo-extract: step 2 of the protocol (SPEC §4.2). Cuts from a packing the sphere, centred at
+// the packing's centre, that holds granule.particles whole particles (within 1 %), recentres it
+// on the origin at rest, and writes granule.xyzr and granule.json into --out.
 #include <chrono>
 
 #include <fmt/format.h>
@@ -8,72 +8,53 @@
 #include <nlohmann/json.hpp>
 
 #include "agglo/errors.hpp"
-#include "agglo/extract.hpp"
+#include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
-#include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/measure_granule.hpp"
 #include "cli.hpp"
 
 using namespace agglo;
 
 int main(int argc, char** argv) {
-  CLI::App cli{
-      "agglo-extract: a spherical granule of granule.particles whole particles cut from the "
-      "centre of a packing (SPEC §4.2); writes granule.xyzr and granule.json"};
+  CLI::App cli{"agglo-extract: cuts a spherical granule from a packing (SPEC §4.2)"};
   app::CommonOptions common;
   common.out_dir = "out/granule";
+  std::string input;
+  cli.add_option("--input", input, "the packing (.xyzr), e.g. from agglo-pack (required)");
   app::add_common_options(cli, common);
-  std::string input, lammps;
-  // Required, but checked after the configuration, so that a bad key is reported first as in
-  // every app.
-  cli.add_option("--input", input, "the packing, an .xyzr file from agglo-pack (required)")
-      ->type_name("FILE");
-  cli.add_option("--lammps", lammps,
-                 "also export the granule as a LAMMPS data file (atom_style sphere) (default: "
-                 "none)")
-      ->type_name("FILE");
-  return app::run_app("extract", argc, argv, cli, [&] {
+  return app::run_app("extract", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
-    if (input.empty()) throw InputError("--input FILE is required: the packing to cut from");
+    if (input.empty()) throw InputError("--input FILE (the packing) is required");
     const auto start = std::chrono::steady_clock::now();
     const ParticleStore packing = io::read_xyzr(input, config.particles.density);
-    const GranuleCut cut =
-        cut_granule(packing, static_cast<std::size_t>(config.granule.particles), input);
-    const GranuleReport m = measure_granule(cut.particles);
+    const auto count = static_cast<std::size_t>(config.granule.particles);
+    const Extraction e = extract_granule(packing, count, 0.01, input);
+    const GranuleMeasures m = granule_measures(e.granule);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-    nlohmann::json report = m.to_json();
-    report["app"] = "agglo-extract";
-    report["version"] = AGGLO_VERSION;
-    report["input"] = input;
-    report["packing_particles"] = packing.size();
-    report["granule_particles_requested"] = config.granule.particles;
-    report["cut_centre"] = {cut.centre.x, cut.centre.y, cut.centre.z};
-    report["cut_radius"] = cut.radius;
-    report["clearance_to_walls"] = cut.clearance;
-    report["inner_radius"] = 0.5 * m.diameter - m.d_max;
-    report["wall_seconds"] = seconds;
-    report["config_toml"] = to_toml(config);
-
-    const std::string out = common.out_dir;
-    io::write_xyzr(out + "/granule.xyzr", cut.particles);
-    io::write_file_atomically(out + "/granule.json",
+    const nlohmann::json report = {{"app", "agglo-extract"},
+                                   {"version", AGGLO_VERSION},
+                                   {"input", input},
+                                   {"particles", e.granule.size()},
+                                   {"particles_requested", count},
+                                   {"diameter", m.diameter},
+                                   {"packing_fraction", m.packing_fraction},
+                                   {"packing_fraction_outer", m.packing_fraction_outer},
+                                   {"mean_radius", m.mean_radius},
+                                   {"size_ratio_present", m.size_ratio},
+                                   {"cut_radius", e.radius},
+                                   {"cut_centre", {e.centre.x, e.centre.y, e.centre.z}},
+                                   {"wall_seconds", seconds},
+                                   {"config_toml", to_toml(config)}};
+    io::write_xyzr(common.out_dir + "/granule.xyzr", e.granule);
+    io::write_file_atomically(common.out_dir + "/granule.json",
                               [&](std::ostream& s) { s << report.dump(2) << "\n"; });
-    if (!lammps.empty())
-      io::write_lammps_data(lammps, cut.particles, bounding_box(cut.particles),
-                            fmt::format("agglo-extract granule from {}", input));
-    if (!common.quiet) {
-      fmt::print("particles {}  diameter {:.4g} m  packing fraction {:.4f} (outer {:.4f})\n",
-                 m.particles, m.diameter, m.packing_fraction, m.packing_fraction_outer);
+    if (!common.quiet)
       fmt::print(
-          "mean radius {:.4g} m  size ratio present {:.3f}  clearance to the packing's "
-          "walls {:.3g} m\n",
-          m.mean_radius, m.size_ratio_present, cut.clearance);
-      fmt::print("results in {}/ (granule.xyzr, granule.json){}\n", out,
-                 lammps.empty() ? "" : fmt::format(", LAMMPS data in {}", lammps));
-    }
+          "granule: {} particles, D = {:.4g} m, packing fraction {:.4f} (outer {:.4f}), size "
+          "ratio {:.3g}\nresults in {}/ (granule.xyzr, granule.json)\n",
+          e.granule.size(), m.diameter, m.packing_fraction, m.packing_fraction_outer, m.size_ratio,
+          common.out_dir);
     return 0;
   });
 }
