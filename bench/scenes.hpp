@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "agglo/cells.hpp"
+#include "agglo/lattice.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/random.hpp"
 #include "agglo/size_distribution.hpp"
@@ -34,21 +35,13 @@ inline ParticleStore dense_scene(int particles, double size_ratio, std::uint64_t
 }
 
 // A dense ball of equal spheres on an fcc lattice, nearest neighbours just touching: a stand-in
-// for a granule of `particles` spheres of 10 µm.
+// for a granule of about `particles` spheres of 10 µm.
 inline ParticleStore fcc_granule(int particles) {
-  const double radius = 5e-6, a = 2.0 * radius * std::sqrt(2.0) * 0.9995;
+  const double radius = 5e-6, overlap = 0.0005;
+  const double a = 2.0 * radius * (1.0 - overlap) * std::sqrt(2.0);
+  // Four spheres a cube of edge a: the ball's radius for the requested count.
   const double ball = std::cbrt(3.0 * particles * a * a * a / 4.0 / (4.0 * 3.14159265358979));
-  const int cells = static_cast<int>(std::ceil(ball / a)) + 1;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  ParticleStore p;
-  std::int64_t id = 0;
-  for (int i = -cells; i <= cells; ++i)
-    for (int j = -cells; j <= cells; ++j)
-      for (int k = -cells; k <= cells; ++k)
-        for (const auto& b : basis) {
-          const Vec3 x{a * (i + b[0]), a * (j + b[1]), a * (k + b[2])};
-          if (norm(x) <= ball) p.add(id++, x, radius, 2600.0);
-        }
+  ParticleStore p = fcc_ball(ball, radius, overlap, 2600.0);
   p.permute(cell_order(p, 2 * radius));
   return p;
 }

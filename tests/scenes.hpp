@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <random>
 
+#include "agglo/lattice.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stepper.hpp"
 
@@ -28,25 +29,6 @@ inline ParticleStore fcc_cluster(int cells, double radius, double overlap, doubl
           const std::size_t n =
               p.add(id++, {a * (i + b[0]), a * (j + b[1]), a * (k + b[2])}, radius, density);
           p.set_velocity(n, {u(rng), u(rng), u(rng)});
-        }
-  return p;
-}
-
-// The spheres of an fcc lattice (nearest neighbours touching with `overlap` of a diameter) whose
-// centres lie within `ball_radius` of a lattice site: a dense granule of one size, at rest.
-inline ParticleStore fcc_ball(double ball_radius, double radius, double overlap,
-                              double density = 2600.0) {
-  const double a = 2.0 * radius * (1.0 - overlap) * std::sqrt(2.0);
-  const int cells = static_cast<int>(std::ceil(ball_radius / a)) + 1;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  ParticleStore p;
-  std::int64_t id = 0;
-  for (int i = -cells; i <= cells; ++i)
-    for (int j = -cells; j <= cells; ++j)
-      for (int k = -cells; k <= cells; ++k)
-        for (const auto& b : basis) {
-          const Vec3 x{a * (i + b[0]), a * (j + b[1]), a * (k + b[2])};
-          if (norm(x) <= ball_radius) p.add(id++, x, radius, density);
         }
   return p;
 }

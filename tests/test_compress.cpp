@@ -39,7 +39,7 @@ TEST(Compression, StrainSigmaCAndPlatenStressFollowTheDefinitions) {
   Config c = small_config();
   c.compress.platen_speed = 0.05;
   c.compress.strain_max = 0.01;
-  ParticleStore ball = test::fcc_ball(20e-6, 5e-6, 0.001);
+  ParticleStore ball = fcc_ball(20e-6, 5e-6, 0.001, 2600.0);
   const std::size_t n = ball.size();
   double sum_r = 0;
   for (double r : ball.radius)
@@ -70,7 +70,7 @@ TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {
   c.compress.platen_speed = 0.002;  // quasi-static: inertial number ~ 1e-5
   c.compress.strain_max = 0.004;
   c.compress.output_every = 2000;
-  CompressionTest t(c, test::fcc_ball(20e-6, 5e-6, 0.001));
+  CompressionTest t(c, fcc_ball(20e-6, 5e-6, 0.001, 2600.0));
   run_to_end(t);
   // Average the last rows, once the load is well established.
   double wall = 0, internal = 0, top = 0, bottom = 0;
@@ -131,8 +131,8 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   Config c = small_config();
   c.compress.platen_speed = 0.05;
   c.compress.strain_max = 0.01;
-  CompressionTest whole(c, test::fcc_ball(15e-6, 5e-6, 0.001));
-  CompressionTest first(c, test::fcc_ball(15e-6, 5e-6, 0.001));
+  CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
+  CompressionTest first(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
   first.advance(3333);  // relaxing: returns when loading begins
   first.advance(1333);  // mid-loading, between two rows
   ASSERT_EQ(first.phase(), CompressionTest::Phase::load);

@@ -36,7 +36,7 @@ class CompressApp : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     granule_ = dir_ + "/granule.xyzr";
-    io::write_xyzr(granule_, test::fcc_ball(15e-6, 5e-6, 0.001));
+    io::write_xyzr(granule_, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
   }
   std::string common() const {
     return "--granule " + granule_ + " --config " + std::string(AGGLO_SOURCE_DIR) +
