@@ -182,7 +182,7 @@ TEST(ConfigPresets, QuickIsThePaperPhysicsOnASmallGrid) {
   EXPECT_EQ(quick.liquid, paper.liquid);
   EXPECT_EQ(quick.run, paper.run);
   EXPECT_EQ(quick.granule.particles, 800);
-  EXPECT_EQ(quick.pack.particles, 2400);
+  EXPECT_EQ(quick.pack.particles, 7000);
   EXPECT_EQ(quick.study.friction, (std::vector<double>{0.0, 0.2, 0.4, 0.6, 1.0}));
   EXPECT_EQ(quick.study.size_ratio, (std::vector<double>{1.0, 2.0, 5.0}));
   EXPECT_EQ(quick.study.samples, 2);

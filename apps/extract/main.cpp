@@ -10,6 +10,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "cli.hpp"
 
@@ -21,6 +22,11 @@ int main(int argc, char** argv) {
   common.out_dir = "out/granule";
   std::string input;
   cli.add_option("--input", input, "the packing (.xyzr), e.g. from agglo-pack (required)");
+  std::string lammps;
+  cli.add_option("--lammps", lammps,
+                 "also export the granule as a LAMMPS data file (atom_style sphere) (default: "
+                 "none)")
+      ->type_name("FILE");
   app::add_common_options(cli, common);
   return app::run_app("extract", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
@@ -49,6 +55,9 @@ int main(int argc, char** argv) {
     io::write_xyzr(common.out_dir + "/granule.xyzr", e.granule);
     io::write_file_atomically(common.out_dir + "/granule.json",
                               [&](std::ostream& s) { s << report.dump(2) << "\n"; });
+    if (!lammps.empty())
+      io::write_lammps_data(lammps, e.granule, bounding_box(e.granule),
+                            fmt::format("agglo-extract granule from {}", input));
     if (!common.quiet)
       fmt::print(
           "granule: {} particles, D = {:.4g} m, packing fraction {:.4f} (outer {:.4f}), size "

@@ -1,5 +1,6 @@
 #include "agglo/io/xyzr.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/overlap.hpp"
 
 namespace agglo::io {
 
@@ -45,11 +47,12 @@ bool parse_id(const std::string& word, long long& value) {
 
 }  // namespace
 
-ParticleStore read_xyzr(const std::string& path, double density) {
+ParticleStore read_xyzr(const std::string& path, double density, double overlap_tolerance) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   ParticleStore p;
   std::unordered_set<long long> ids;
+  std::vector<int> lines;  // the line each particle came from
   std::string line;
   int number = 0;
   static const char* columns[] = {"id", "x", "y", "z", "radius"};
@@ -80,9 +83,20 @@ ParticleStore read_xyzr(const std::string& path, double density) {
     if (!ids.insert(id).second)
       throw InputError(fmt::format("{}:{}: duplicate id {}", path, number, id));
     p.add(id, {v[0], v[1], v[2]}, v[3], density);
+    lines.push_back(number);
   }
   if (in.bad()) throw InputError(fmt::format("{}: read error", path));
   if (p.empty()) throw InputError(fmt::format("{}: no particles", path));
+  if (std::isfinite(overlap_tolerance)) {
+    if (const auto o = first_overlap(p, overlap_tolerance)) {
+      const double smaller = std::min(p.radius[o->first], p.radius[o->second]);
+      throw InputError(fmt::format(
+          "{}:{}: particle {} overlaps particle {} (line {}) by {:.3g} m, {:.3g} of the smaller "
+          "radius (at most {:g} allowed)",
+          path, lines[o->second], p.id[o->second], p.id[o->first], lines[o->first], o->depth,
+          o->depth / smaller, overlap_tolerance));
+    }
+  }
   return p;
 }
 
