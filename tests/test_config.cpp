@@ -95,7 +95,7 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_EQ(c.liquid.volume_ratio, 0.018);
   EXPECT_EQ(c.liquid.mode, LiquidMode::uniform);
   EXPECT_EQ(c.liquid.update_every, 1);
-  EXPECT_EQ(c.pack.particles, 15000);
+  EXPECT_EQ(c.pack.particles, 26000);
   EXPECT_EQ(c.pack.friction, 0.0);
   EXPECT_EQ(c.pack.pressure, 1e4);
   EXPECT_EQ(c.pack.packing_fraction_start, 0.3);
@@ -164,7 +164,7 @@ TEST(ConfigPresets, PaperIsTable1) {
   EXPECT_EQ(c.capillary.kappa, 0.45);
   EXPECT_EQ(c.capillary.surface_tension, 0.072);
   EXPECT_EQ(c.granule.particles, 5000);
-  EXPECT_EQ(c.pack.particles, 15000);
+  EXPECT_EQ(c.pack.particles, 26000);
   EXPECT_FALSE(c.run.dt.has_value());
   EXPECT_EQ(c.run.dt_max, 1e-9);
   const std::vector<double> mu = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
@@ -495,7 +495,7 @@ TEST(ConfigToml, WritesEveryKey) {
                            "mode = \"uniform\"",
                            "update_every = 1",
                            "[pack]",
-                           "particles = 15000",
+                           "particles = 26000",
                            "friction = 0.0",
                            "pressure = 10000.0",
                            "packing_fraction_start = 0.3",

@@ -47,7 +47,7 @@ struct LiquidConfig {
 };
 
 struct PackConfig {
-  int particles = 15000;                // particles in the packing box, >= 2
+  int particles = 26000;                // particles in the packing box, >= 2 (see paper.toml)
   double friction = 0.0;                // particle friction while compacting, >= 0
   double pressure = 1e4;                // target confining pressure (Pa), > 0
   double packing_fraction_start = 0.3;  // of the random placement, in (0, 0.5]
