@@ -1,0 +1,302 @@
+#include "figures.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "agglo/io/atomic_file.hpp"
+
+extern char** environ;
+
+namespace agglo::study {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::size_t> by_value(const std::vector<double>& values) {
+  std::vector<std::size_t> order(values.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t i, std::size_t j) { return values[i] < values[j]; });
+  return order;
+}
+
+const GridPoint* find(const std::vector<GridPoint>& points, std::size_t a, std::size_t m) {
+  for (const GridPoint& g : points)
+    if (g.size_index == a && g.friction_index == m && g.runs > 0) return &g;
+  return nullptr;
+}
+
+// Every script starts the same way: PNG through cairo where gnuplot has it (smoother lines and
+// UTF-8 labels), else gnuplot's own png terminal; the output name can be given with
+// `-e "outfile='...'"` (the study draws into a temporary name, then renames).
+std::string preamble(const std::string& name, const std::string& what, int width, int height) {
+  return fmt::format(
+      "# agglo-study: {}\n"
+      "# Data: {}.dat beside this file. Redraw with `gnuplot {}.gp` in this folder.\n"
+      "if (!exists(\"outfile\")) outfile = \"{}.png\"\n"
+      "set encoding utf8\n"
+      "if (strstrt(GPVAL_TERMINALS, \"pngcairo\") > 0) {{\n"
+      "  set terminal pngcairo size {},{} enhanced font \"sans,12\"\n"
+      "}} else {{\n"
+      "  set terminal png size {},{}\n"
+      "}}\n"
+      "set output outfile\n"
+      "set grid\n",
+      what, name, name, name, width, height, width, height);
+}
+
+void write(const fs::path& path, const std::string& text) {
+  io::write_file_atomically(path.string(), [&](std::ostream& s) { s << text; });
+}
+
+// Fig. 3: sigma_zz/sigma_c against strain, one curve per friction, at size ratio 1 (else the
+// smallest of the grid), from the lowest-numbered finished sample of each friction.
+Figure fig3(const fs::path& out, const Grid& grid, const std::vector<RunRecord>& runs) {
+  Figure f{"fig3_stress_strain", "", false, false};
+  std::size_t a = by_value(grid.size_ratios).front();
+  for (std::size_t i = 0; i < grid.size_ratios.size(); ++i)
+    if (grid.size_ratios[i] == 1.0) a = i;
+  const double alpha = grid.size_ratios[a];
+  std::string data = fmt::format(
+      "# sigma_zz/sigma_c (stress_ratio of series.csv) against strain at size ratio {}; one "
+      "block per friction\n",
+      alpha);
+  std::vector<std::string> curves;
+  const std::vector<std::size_t> order = by_value(grid.frictions);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t m = order[k];
+    const RunRecord* best = nullptr;
+    for (const RunRecord& r : runs)
+      if (r.point->size_index == a && r.point->friction_index == m && !r.strain.empty() &&
+          (!best || r.point->sample < best->point->sample))
+        best = &r;
+    if (!best) continue;
+    data += fmt::format("# friction {} (runs/{})\n# strain stress_ratio\n", grid.frictions[m],
+                        best->point->name);
+    for (std::size_t i = 0; i < best->strain.size(); ++i)
+      data += fmt::format("{} {}\n", best->strain[i], best->stress_ratio[i]);
+    data += "\n\n";
+    const double frac = order.size() > 1 ? static_cast<double>(k) / (order.size() - 1) : 0.0;
+    curves.push_back(fmt::format(
+        "\"{}.dat\" index {} using 1:2 with lines lw 2 lc palette frac {:.3f} title \"{}\"", f.name,
+        curves.size(), frac, grid.frictions[m]));
+  }
+  f.caption = fmt::format(
+      "Fig. 3: σ_zz/σ_c against the strain for each friction, size ratio {} (one sample "
+      "each: the lowest-numbered finished one)",
+      alpha);
+  write(out / (f.name + ".dat"), data);
+  std::string script = preamble(f.name, f.caption, 900, 650) +
+                       "set xlabel \"vertical strain ε\"\n"
+                       "set ylabel \"σ_{zz} / σ_c\"\n" +
+                       fmt::format("set title \"size ratio {}\"\n", alpha) +
+                       "set key outside right title \"μ\"\n"
+                       "set autoscale xfix\n"
+                       "set palette defined (0 \"#2166ac\", 1 \"#b2182b\")\n"
+                       "unset colorbox\n";
+  if (!curves.empty()) {
+    script += "plot ";
+    for (std::size_t i = 0; i < curves.size(); ++i)
+      script += (i ? ", \\\n     " : "") + curves[i];
+    script += "\n";
+  }
+  write(out / (f.name + ".gp"), script);
+  f.has_data = !curves.empty();
+  return f;
+}
+
+// Fig. 4: mean sigma_p/sigma_c against friction, one curve per size ratio, error bars one
+// standard deviation over the samples.
+Figure fig4(const fs::path& out, const Grid& grid, const std::vector<GridPoint>& points) {
+  Figure f{"fig4_peak_vs_friction", "", false, false};
+  f.caption =
+      "Fig. 4: σ_p/σ_c against the friction, one curve per size ratio (mean over the "
+      "samples, error bars one standard deviation)";
+  std::string data =
+      "# mean and sample standard deviation of peak_stress_ratio over the samples; one block per "
+      "size ratio\n";
+  std::vector<std::string> curves;
+  for (const std::size_t a : by_value(grid.size_ratios)) {
+    std::string block;
+    for (const std::size_t m : by_value(grid.frictions))
+      if (const GridPoint* g = find(points, a, m)) {
+        const Stat& s = g->at("peak_stress_ratio");
+        block += fmt::format("{} {} {} {}\n", g->friction, s.mean, s.std, s.count);
+      }
+    if (block.empty()) continue;
+    data += fmt::format("# size ratio {}\n# friction mean std count\n{}\n\n", grid.size_ratios[a],
+                        block);
+    curves.push_back(
+        fmt::format("\"{}.dat\" index {} using 1:2:3 with yerrorlines lw 2 pt 7 title \"α = {}\"",
+                    f.name, curves.size(), grid.size_ratios[a]));
+  }
+  write(out / (f.name + ".dat"), data);
+  std::string script = preamble(f.name, f.caption, 900, 650) +
+                       "set xlabel \"friction coefficient μ\"\n"
+                       "set ylabel \"σ_p / σ_c\"\n"
+                       "set key top left\n"
+                       "set yrange [0:*]\n"
+                       "set offsets 0.05, 0.05, 0, 0\n";
+  if (!curves.empty()) {
+    script += "plot ";
+    for (std::size_t i = 0; i < curves.size(); ++i)
+      script += (i ? ", \\\n     " : "") + curves[i];
+    script += "\n";
+  }
+  write(out / (f.name + ".gp"), script);
+  f.has_data = !curves.empty();
+  return f;
+}
+
+// Fig. 5: sigma_p/sigma_c, Phi and Z against size ratio at the highest friction, three panels.
+Figure fig5(const fs::path& out, const Grid& grid, const std::vector<GridPoint>& points) {
+  Figure f{"fig5_size_ratio", "", false, false};
+  const std::size_t m = by_value(grid.frictions).back();
+  const double mu = grid.frictions[m];
+  f.caption = fmt::format(
+      "Fig. 5: σ_p/σ_c (a), packing fraction Φ (b) and wet coordination Z (c) against "
+      "the size ratio at friction {} (mean over the samples, error bars one standard deviation)",
+      mu);
+  std::string rows;
+  for (const std::size_t a : by_value(grid.size_ratios))
+    if (const GridPoint* g = find(points, a, m)) {
+      const Stat &s = g->at("peak_stress_ratio"), &phi = g->at("packing_fraction"),
+                 &z = g->at("wet_coordination");
+      rows += fmt::format("{} {} {} {} {} {} {} {}\n", g->size_ratio, s.mean, s.std, phi.mean,
+                          phi.std, z.mean, z.std, g->runs);
+    }
+  write(out / (f.name + ".dat"),
+        fmt::format("# friction {}: means and sample standard deviations over the samples\n"
+                    "# size_ratio peak_stress_ratio std packing_fraction std wet_coordination std "
+                    "runs\n{}",
+                    mu, rows));
+  std::string script = preamble(f.name, f.caption, 1500, 520) +
+                       "set xlabel \"size ratio α = d_{max} / d_{min}\"\n"
+                       "set offsets 0.2, 0.2, 0, 0\n";
+  if (!rows.empty()) {
+    const std::string data = fmt::format("\"{}.dat\"", f.name);
+    script += fmt::format("set multiplot layout 1,3 title \"friction μ = {}\"\n", mu) +
+              "set ylabel \"σ_p / σ_c\"\nset title \"(a)\"\n" +
+              fmt::format("plot {} using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n", data) +
+              "set ylabel \"packing fraction Φ\"\nset title \"(b)\"\n" +
+              fmt::format("plot {} using 1:4:5 with yerrorlines lw 2 pt 7 notitle\n", data) +
+              "set ylabel \"wet coordination Z\"\nset title \"(c)\"\n" +
+              fmt::format("plot {} using 1:6:7 with yerrorlines lw 2 pt 7 notitle\n", data) +
+              "unset multiplot\n";
+  }
+  write(out / (f.name + ".gp"), script);
+  f.has_data = !rows.empty();
+  return f;
+}
+
+// `name` as given if it holds a '/', else the first executable of that name on PATH.
+std::string find_program(const std::string& name) {
+  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
+    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate))
+      return candidate.string();
+  }
+  return "";
+}
+
+// Runs `program -e "outfile='<png>.partial'" <name>.gp` in `out`, its messages appended to
+// `log`; returns its exit code (-1 if it could not start).
+int run_gnuplot(const std::string& program, const fs::path& out, const std::string& name,
+                const fs::path& log) {
+  std::vector<std::string> args = {program, "-e", fmt::format("outfile='{}.png.partial'", name),
+                                   name + ".gp"};
+  std::vector<char*> argv;
+  for (std::string& a : args)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addchdir_np(&files, out.c_str());
+  pid_t pid = 0;
+  const int error = ::posix_spawn(&pid, program.c_str(), &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (error != 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string tail(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+}  // namespace
+
+FigureResult make_figures(const fs::path& out, const Grid& grid,
+                          const std::vector<GridPoint>& points, const std::vector<RunRecord>& runs,
+                          const std::string& gnuplot) {
+  FigureResult result;
+  result.figures = {fig3(out, grid, runs), fig4(out, grid, points), fig5(out, grid, points)};
+  for (const Figure& f : result.figures)
+    fs::remove(out / (f.name + ".png"));  // never a picture of an earlier state beside new data
+  if (gnuplot == "none") {
+    result.turned_off = true;
+    return result;
+  }
+  const std::string program = find_program(gnuplot);
+  if (program.empty()) {
+    result.problem = fmt::format(
+        "gnuplot not found ('{}'{}): the figures' data (.dat) and scripts (.gp) are written but "
+        "not the PNGs; install Debian's gnuplot-nox (scripts/setup does), then rerun the same "
+        "agglo-study command (finished points are not run again) or run `gnuplot <figure>.gp` "
+        "in {}",
+        gnuplot, gnuplot.find('/') == std::string::npos ? " on PATH" : "", out.string());
+    return result;
+  }
+  const fs::path log = out / "gnuplot.log";
+  fs::remove(log);
+  std::vector<std::string> failures;
+  for (Figure& f : result.figures) {
+    if (!f.has_data) continue;
+    const int code = run_gnuplot(program, out, f.name, log);
+    const fs::path partial = out / (f.name + ".png.partial");
+    if (code == 0 && fs::exists(partial) && fs::file_size(partial) > 0) {
+      fs::rename(partial, out / (f.name + ".png"));
+      f.drawn = true;
+    } else {
+      fs::remove(partial);
+      failures.push_back(code < 0
+                             ? fmt::format("{}: {} could not start", f.name, program)
+                             : fmt::format("{}: {} exit {}: {}", f.name, program, code, tail(log)));
+    }
+  }
+  if (!failures.empty()) {
+    result.problem = "gnuplot failed on ";
+    for (std::size_t i = 0; i < failures.size(); ++i)
+      result.problem += (i ? "; " : "") + failures[i];
+    result.problem += fmt::format(" (messages in {})", log.string());
+  } else if (fs::exists(log) && fs::file_size(log) == 0) {
+    fs::remove(log);
+  }
+  return result;
+}
+
+}  // namespace agglo::study

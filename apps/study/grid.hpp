@@ -1,0 +1,59 @@
+#pragma once
+// The grid of a parameter study (SPEC §4.5): friction x size ratio x samples, each point one
+// agglo-run in DIR/runs/sr<size_ratio>/s<sample>/mu<friction>/.
+//
+// Decisions:
+//  - Folder names carry the values, not their positions (`sr2/s0/mu0.40`), so a grid extended or
+//    reordered later finds the runs it already has. Numbers are written in fixed notation with the
+//    fewest decimals that read back to the same double (friction at least two, so the common grid
+//    0, 0.1 ... 1 sorts and aligns: mu0.00 ... mu1.00); two values with one name are refused.
+//  - The seed of a point is a hash of (run.seed, size ratio value, sample), the same for every
+//    friction of a (size ratio, sample) group: that group shares one packing and granule, as the
+//    paper reuses one packing for every mu. Hashing the value rather than its index in the list
+//    keeps a folder's contents tied to its name when the list is edited. Reruns are identical.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "agglo/config.hpp"
+
+namespace agglo::study {
+
+struct Point {
+  std::size_t size_index = 0;      // in Grid::size_ratios
+  std::size_t friction_index = 0;  // in Grid::frictions
+  int sample = 0;
+  double size_ratio = 1.0;
+  double friction = 0.0;
+  std::uint64_t seed = 0;
+  std::string name;        // "sr2/s0/mu0.40", relative to DIR/runs
+  std::size_t index = 0;   // in Grid::points
+  std::size_t leader = 0;  // index of its group's first point (its own for the first friction)
+  bool is_leader() const { return leader == index; }
+};
+
+struct Grid {
+  std::vector<double> size_ratios;  // as listed in [study]
+  std::vector<double> frictions;
+  int samples = 1;
+  // Ordered by size ratio, then sample, then friction: a group's leader comes first.
+  std::vector<Point> points;
+};
+
+// Checks the [study] grid (non-empty lists, distinct folder names) and builds its points; throws
+// InputError naming the key. The ranges of each value (friction >= 0, size ratio >= 1,
+// samples >= 1) are checked by the configuration itself.
+Grid make_grid(const Config& config);
+
+// The configuration agglo-run gets for one point: the study's own with the point's size ratio,
+// friction and seed, and no [study] grid.
+Config point_config(const Config& config, const Point& point);
+
+// Fixed-notation text of `value` with at least `min_decimals` decimals and as many more as it
+// takes to read back the same double.
+std::string number_label(double value, int min_decimals);
+
+std::uint64_t point_seed(std::uint64_t base_seed, double size_ratio, int sample);
+
+}  // namespace agglo::study

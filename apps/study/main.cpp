@@ -1,0 +1,170 @@
+// agglo-study: the paper's parameter study (SPEC §4.5) in one command.
+//   agglo-study --config data/presets/quick.toml --out DIR
+// Runs the grid [study] friction x size_ratio x samples, each point an agglo-run into
+// DIR/runs/sr<size ratio>/s<sample>/mu<friction>/ (one packing and granule per size ratio and
+// sample, shared by every friction), study.jobs points at once with study.threads_per_job
+// threads each; then writes DIR/study.csv (every run), DIR/study.json (mean, std and count per
+// grid point, the trends), the pictures of Fig. 3-5 with their data and gnuplot scripts, and
+// DIR/report.md. Finished points are not run again, so an interrupted study resumes where it
+// stopped; a failed point is reported and the others go on.
+// Exit: 0 all done; 1 a point failed or a picture could not be made (tables and report are
+// still written); 2 bad input (nothing run); 130/143 interrupted (running points checkpoint).
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "agglo/errors.hpp"
+#include "agglo/io/atomic_file.hpp"
+#include "cli.hpp"
+#include "figures.hpp"
+#include "grid.hpp"
+#include "report.hpp"
+#include "runner.hpp"
+#include "tables.hpp"
+#include "trends.hpp"
+
+using namespace agglo;
+using namespace agglo::study;
+namespace fs = std::filesystem;
+
+namespace {
+
+void write_text(const fs::path& path, const std::string& text) {
+  io::write_file_atomically(path.string(), [&](std::ostream& s) { s << text; });
+}
+
+// One study at a time in a folder: two would run the same points twice and race on the files.
+// The lock goes with the process, so a killed study leaves none behind.
+void lock_folder(const fs::path& out) {
+  const fs::path lock = out / ".agglo-study.lock";
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw RunError(fmt::format("cannot create {}", lock.string()));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+    throw RunError(fmt::format("another agglo-study is running in {}", out.string()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{
+      "agglo-study: the parameter study of SPEC §4.5 (friction x size ratio x samples), its "
+      "tables, figures and report"};
+  app::CommonOptions common;
+  common.out_dir = "out/study";
+  app::add_common_options(cli, common);
+  std::string gnuplot = "gnuplot";
+  bool report_only = false;
+  cli.add_option("--gnuplot", gnuplot,
+                 "gnuplot program that draws the figures (a name looked up on PATH, or a path); "
+                 "\"none\" writes the figures' data and scripts only (default: gnuplot)")
+      ->type_name("PROGRAM");
+  cli.add_flag("--report-only", report_only,
+               "run no point: rebuild study.csv, study.json, the figures and report.md from the "
+               "runs already finished in --out (default: off)");
+  cli.footer(
+      "--threads N sets the threads of each point (wins over study.threads_per_job); --seed N "
+      "is the study's base seed, from which each (size ratio, sample) draws its own.");
+  return app::run_app("study", argc, argv, cli, [&]() -> int {
+    const Config config = app::resolve_config(common);
+    const Grid grid = make_grid(config);
+    const int threads = common.threads ? *common.threads : config.study.threads_per_job;
+    const fs::path out = common.out_dir;
+    const fs::path runs_dir = out / "runs";
+    const fs::path agglo_run = fs::canonical("/proc/self/exe").parent_path() / "agglo-run";
+    if (!report_only && !fs::exists(agglo_run))
+      throw RunError(
+          fmt::format("agglo-run not found beside agglo-study ({})", agglo_run.string()));
+    fs::create_directories(runs_dir);
+    lock_folder(out);
+    write_text(out / "config.toml", to_toml(config));
+
+    std::vector<Outcome> outcomes(grid.points.size());
+    if (!report_only) {
+      const unsigned cores = std::thread::hardware_concurrency();
+      if (!common.quiet) {
+        fmt::print(stderr,
+                   "agglo-study: {} points ({} size ratios x {} samples x {} frictions), {} "
+                   "at once, {} threads each, into {}\n",
+                   grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
+                   config.study.jobs, threads, runs_dir.string());
+        if (cores > 0 && threads > 0 && static_cast<unsigned>(config.study.jobs * threads) > cores)
+          fmt::print(stderr, "agglo-study: note: {} jobs x {} threads exceed the {} cores\n",
+                     config.study.jobs, threads, cores);
+      }
+      RunnerOptions options;
+      options.agglo_run = agglo_run;
+      options.runs_dir = runs_dir;
+      options.jobs = config.study.jobs;
+      options.threads_per_job = threads;
+      options.strain_max = config.compress.strain_max;
+      options.quiet = common.quiet;
+      const RunnerResult result = run_points(grid, config, options);
+      if (result.signal != 0) {
+        if (!common.quiet)
+          fmt::print(stderr,
+                     "agglo-study: interrupted; the running points wrote checkpoints. Run the same "
+                     "command again to resume.\n");
+        return result.signal == SIGINT ? 130 : 143;
+      }
+      outcomes = result.outcomes;
+    }
+
+    std::vector<RunRecord> runs;
+    std::vector<FailedPoint> failed;
+    for (const Point& p : grid.points) {
+      const Outcome& o = outcomes[p.index];
+      if (!report_only && !o.finished()) {
+        failed.push_back({p.name, o.message});
+        continue;
+      }
+      if (report_only && !fs::exists(runs_dir / p.name / "compress/summary.json")) {
+        failed.push_back({p.name, "no compress/summary.json (not run or not finished)"});
+        continue;
+      }
+      try {
+        runs.push_back(read_run(runs_dir, p));
+      } catch (const RunError& e) {
+        failed.push_back({p.name, e.what()});
+      }
+    }
+    const std::vector<GridPoint> points = aggregate(grid, runs);
+    const std::vector<Trend> trends = check_trends(grid, points, runs);
+    write_text(out / "study.csv", study_csv(runs));
+    const FigureResult figures = make_figures(out, grid, points, runs, gnuplot);
+    std::vector<std::string> failed_names;
+    for (const FailedPoint& f : failed)
+      failed_names.push_back(f.name);
+    nlohmann::json summary = study_json(grid, points, failed_names, to_json(trends));
+    nlohmann::json drawn = nlohmann::json::array();
+    for (const Figure& f : figures.figures)
+      if (f.drawn) drawn.push_back(f.name + ".png");
+    summary["figures"] = {{"drawn", drawn}, {"problem", figures.problem}};
+    write_text(out / "study.json", summary.dump(2) + "\n");
+    write_text(out / "report.md",
+               report_markdown({&config, &grid, &points, &runs, &failed, &trends, &figures}));
+
+    if (!common.quiet) {
+      for (const Trend& t : trends)
+        fmt::print("{:<14} {}\n", to_string(t.verdict) + ":", t.claim);
+      fmt::print("results in {}/ (study.csv, study.json, report.md{})\n", out.string(),
+                 drawn.empty() ? "" : ", fig*.png");
+    }
+    std::string problems;
+    if (!failed.empty()) {
+      problems =
+          fmt::format("{} of {} points failed or did not run:", failed.size(), grid.points.size());
+      for (const FailedPoint& f : failed)
+        problems += fmt::format("\n  {}: {}", f.name, f.message);
+    }
+    if (!figures.problem.empty()) problems += (problems.empty() ? "" : "\n") + figures.problem;
+    if (!problems.empty())
+      throw RunError(problems + "\n(study.csv, study.json and report.md hold the rest)");
+    return 0;
+  });
+}

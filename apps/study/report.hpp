@@ -1,0 +1,30 @@
+#pragma once
+// DIR/report.md: what was run, the table of grid points, the pictures and the trends of SPEC §5
+// with their criteria and the numbers that decide them. A pure function of the runs' results (no
+// clock, no host names), so rerunning a finished study writes the same report.
+#include <string>
+#include <vector>
+
+#include "figures.hpp"
+#include "trends.hpp"
+
+namespace agglo::study {
+
+struct FailedPoint {
+  std::string name;     // "sr2/s0/mu0.40"
+  std::string message;  // why
+};
+
+struct ReportInput {
+  const Config* config = nullptr;
+  const Grid* grid = nullptr;
+  const std::vector<GridPoint>* points = nullptr;
+  const std::vector<RunRecord>* runs = nullptr;
+  const std::vector<FailedPoint>* failed = nullptr;
+  const std::vector<Trend>* trends = nullptr;
+  const FigureResult* figures = nullptr;
+};
+
+std::string report_markdown(const ReportInput& in);
+
+}  // namespace agglo::study

@@ -1,0 +1,55 @@
+#pragma once
+// Runs the points of a study as agglo-run subprocesses, study.jobs at a time.
+//
+// Sharing a packing: the first friction of a (size ratio, sample) group (its leader) runs
+// agglo-run in full; every other point of the group waits for it, then gets a copy of the
+// leader's pack/ and granule/ folders (with their inputs.toml) before its own agglo-run, whose
+// reuse rule then takes them instead of packing again. Copies rather than links or a shared
+// folder: agglo-run stays unchanged and each run folder stays complete on its own (it can be
+// moved, archived or rerun alone); the files are small next to a compression (about 100 bytes a
+// particle). A follower's stage is left alone when its inputs.toml already equals the leader's,
+// so a finished study is not touched by a rerun.
+//
+// Each agglo-run writes its output to <run>/agglo-run.log (appended), so the terminal shows only
+// the study's progress line and one line per finished or failed point.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "grid.hpp"
+
+namespace agglo::study {
+
+struct Outcome {
+  enum class State { pending, running, ran, already_done, failed, not_run, interrupted };
+  State state = State::pending;
+  int exit_code = 0;
+  double seconds = 0;   // wall time of its agglo-run in this session
+  std::string message;  // why it failed or was not run
+  bool finished() const { return state == State::ran || state == State::already_done; }
+};
+
+struct RunnerOptions {
+  std::filesystem::path agglo_run;  // the executable
+  std::filesystem::path runs_dir;   // DIR/runs
+  int jobs = 1;
+  int threads_per_job = 1;
+  double strain_max = 0.3;  // for the progress of running compressions
+  bool quiet = false;
+};
+
+struct RunnerResult {
+  std::vector<Outcome> outcomes;  // one per grid point
+  int signal = 0;                 // SIGINT/SIGTERM received (then forwarded), 0 if none
+};
+
+// Runs every point; never throws for a point that fails (its Outcome says why). Installs its own
+// SIGINT/SIGTERM handlers: on a signal no new point starts, the signal is forwarded to every
+// running agglo-run (which checkpoints), and run_points returns once they have all ended.
+RunnerResult run_points(const Grid& grid, const Config& config, const RunnerOptions& options);
+
+// The name of a run folder's files the study writes or reads.
+inline constexpr const char* kPointConfig = "study_point.toml";
+inline constexpr const char* kRunLog = "agglo-run.log";
+
+}  // namespace agglo::study

@@ -1,0 +1,71 @@
+#pragma once
+// The study's tables: every finished run's summary.json, one row each (study.csv), and per grid
+// point (size ratio, friction) the mean, sample standard deviation and count over samples of the
+// measures the paper plots (study.json).
+#include <array>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "grid.hpp"
+
+namespace agglo::study {
+
+// One finished run: its point and what its compress/ folder holds.
+struct RunRecord {
+  const Point* point = nullptr;
+  nlohmann::json summary;  // compress/summary.json
+  nlohmann::json granule;  // granule/granule.json (what agglo-extract reports), null if absent
+  // From compress/series.csv (empty if it is missing): strain and stress_wall / sigma_c.
+  std::vector<double> strain, stress_ratio;
+};
+
+// Reads DIR/runs/<point>/compress/{summary.json,series.csv}; throws RunError naming the file if
+// summary.json is not a JSON object.
+RunRecord read_run(const std::filesystem::path& runs_dir, const Point& point);
+
+// Mean, sample standard deviation (n - 1 in the denominator; 0 for a single value) and count of
+// the finite values; mean and std are NaN when there are none. Summed in the order given, so the
+// result does not depend on anything but the values.
+struct Stat {
+  double mean = 0, std = 0;
+  int count = 0;
+};
+Stat statistics(const std::vector<double>& values);
+
+// The summary fields aggregated per grid point: the four of SPEC §4.5 first, then two that the
+// report uses (the peak in Pa, for SPEC §5's wording, and the contact coordination).
+inline constexpr std::array<const char*, 6> kAggregated = {
+    "peak_stress_ratio", "peak_strain", "packing_fraction",
+    "wet_coordination",  "peak_stress", "contact_coordination"};
+
+struct GridPoint {
+  std::size_t size_index = 0, friction_index = 0;
+  double size_ratio = 0, friction = 0;
+  int runs = 0;                       // finished runs (samples) it holds
+  int peaks_found = 0;                // of which summary.json says peak_found
+  std::map<std::string, Stat> stats;  // by summary field, every name of kAggregated
+  const Stat& at(const std::string& field) const { return stats.at(field); }
+};
+
+// Per (size ratio, friction) in grid order; a grid point with no finished run has count 0.
+std::vector<GridPoint> aggregate(const Grid& grid, const std::vector<RunRecord>& runs);
+
+// study.csv: columns run, size_ratio, sample, friction, seed, then every field found in the
+// summaries (in the order of the first summary, fields only later ones hold appended), then the
+// numbers and flags of granule.json as granule_<field>; numbers in the shortest text that reads
+// back to the same double.
+std::string study_csv(const std::vector<RunRecord>& runs);
+
+// study.json: the grid, the aggregates per grid point, the points that failed and the trends.
+nlohmann::json study_json(const Grid& grid, const std::vector<GridPoint>& points,
+                          const std::vector<std::string>& failed, const nlohmann::json& trends);
+
+// A double as JSON: null when not finite (JSON has no NaN).
+nlohmann::json number_or_null(double value);
+
+}  // namespace agglo::study
