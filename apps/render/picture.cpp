@@ -278,9 +278,13 @@ void write_picture(const Frame& f, const PictureOptions& o, const std::string& p
   window->AddRenderer(strip);
   add_colour_bar(strip, colours);
 
-  // A three-quarter view from above.
-  renderer->ResetCamera();
+  // A three-quarter view from slightly above, z (the loading axis) up, so the platens lie
+  // horizontal as on a press.
   vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetFocalPoint(0.0, 0.0, 0.0);
+  camera->SetPosition(0.0, -1.0, 0.0);
+  camera->SetViewUp(0.0, 0.0, 1.0);
+  renderer->ResetCamera();
   camera->Azimuth(35);
   camera->Elevation(25);
   camera->OrthogonalizeViewUp();

@@ -19,6 +19,8 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "cli.hpp"
@@ -110,6 +112,30 @@ int run_stage(const fs::path& app, const std::vector<std::string>& args, bool qu
   return 128 + WTERMSIG(status);
 }
 
+// What a user looks at first: the point's headline numbers and where its files are.
+void print_outcome(const fs::path& out) {
+  const fs::path compress = out / "compress";
+  const nlohmann::json s = nlohmann::json::parse(read_text(compress / "summary.json"));
+  fmt::print("agglo-run: done, in {}/\n", out.string());
+  fmt::print("  peak stress   sigma_p/sigma_c = {:.4g} at strain {:.4g}{}\n",
+             s.at("peak_stress_ratio").get<double>(), s.at("peak_strain").get<double>(),
+             s.at("peak_found").get<bool>() ? "" : " (no peak: the stress was still rising)");
+  fmt::print("  granule       {} particles, D = {:.4g} um, packing fraction {:.4f}, wet "
+             "coordination {:.3f}\n",
+             s.at("particles").get<long long>(), 1e6 * s.at("diameter").get<double>(),
+             s.at("packing_fraction").get<double>(), s.at("wet_coordination").get<double>());
+  fmt::print("  results       {0}/summary.json, {0}/series.csv, {0}/run.json\n", compress.string());
+  fmt::print("  stages        {}/ (packing), {}/ (granule)\n", (out / "pack").string(),
+             (out / "granule").string());
+  const fs::path vtk = compress / "vtk";
+  if (fs::exists(vtk / "particles.pvd")) {
+    fmt::print("  ParaView      paraview {0}/particles.pvd {0}/contacts.pvd {0}/platens.pvd\n",
+               vtk.string());
+    fmt::print("  picture       agglo-render {} --out {}/force_chains.png\n", vtk.string(),
+               out.string());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,10 +211,7 @@ int main(int argc, char** argv) {
       args.insert(args.end(), {"--out", compress.string()});
       if (const int code = run_stage(apps / "agglo-compress", args, common.quiet)) return code;
     }
-    if (!common.quiet) {
-      fmt::print("results in {}/ (summary.json, series.csv, run.json)\n", compress.string());
-      fmt::print("packing in {}/, granule in {}/\n", pack.string(), granule.string());
-    }
+    if (!common.quiet) print_outcome(out);
     return g_signal != 0 ? 128 + g_signal : 0;
   });
 }
