@@ -49,6 +49,11 @@ class CompressApp : public ::testing::Test {
 
 TEST_F(CompressApp, BadInputExitsTwoAndWritesNothing) {
   const std::string out = dir_ + "/out";
+  const std::string overlapping = dir_ + "/overlapping.xyzr";
+  {
+    std::ofstream f(overlapping);
+    f << "# id x y z radius\n1 0 0 0 5e-6\n2 6e-6 0 0 5e-6\n";
+  }
   struct Case {
     std::string args, expect;
   } cases[] = {
@@ -58,6 +63,8 @@ TEST_F(CompressApp, BadInputExitsTwoAndWritesNothing) {
       {"--granule " + granule_ + " --set compress.platen_speed=0", "compress.platen_speed"},
       {"--granule " + granule_ + " --set compress.platen_speed=-1", "compress.platen_speed"},
       {"", "--granule"},
+      // Two particles inside one another (e.g. a file in the wrong units): named by file and line.
+      {"--granule " + overlapping, "overlapping.xyzr:3"},
   };
   for (const Case& c : cases) {
     const test::AppResult r = test::run_app("compress", c.args + " --out " + out);
