@@ -1,0 +1,109 @@
+// agglo-run as a user runs it: pack -> extract -> compress into one folder; run again, and every
+// finished stage is reused (no stage app runs, the files keep their bits and times); change only
+// the friction, and the packing and granule are reused while the compression is redone; change the
+// seed, and everything is redone.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app_runner.hpp"
+
+namespace agglo {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A point small enough for a test: 150 particles cut from 1500, a short strain.
+const char* kSmallPoint = R"(
+[granule]
+particles = 150
+[pack]
+particles = 1500
+[compress]
+strain_max = 0.05
+inertial_number = 1e-2
+relax_time = 5e-6
+output_every = 200
+)";
+
+class RunApp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / "agglo_run_app";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "small.toml") << kSmallPoint;
+  }
+  std::string args(const std::string& extra = "") const {
+    return "--config " + std::string(AGGLO_SOURCE_DIR) + "/data/presets/quick.toml --config " +
+           (dir_ / "small.toml").string() + " --out " + (dir_ / "point").string() + " " + extra;
+  }
+  fs::path dir_;
+};
+
+TEST_F(RunApp, FinishedStagesAreReusedAndAChangedKeyRedoesOnlyWhatItFeeds) {
+  const fs::path point = dir_ / "point";
+  const test::AppResult first = test::run_app("run", args());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  for (const char* file : {"pack/packing.xyzr", "pack/pack.json", "granule/granule.xyzr",
+                           "granule/granule.json", "compress/summary.json", "compress/series.csv",
+                           "compress/run.json"})
+    EXPECT_TRUE(fs::exists(point / file)) << file;
+  // What a user reads at the end: the headline numbers and where the files are.
+  EXPECT_NE(first.output.find("sigma_p/sigma_c ="), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find((point / "compress/summary.json").string()), std::string::npos);
+  const nlohmann::json summary = nlohmann::json::parse(read_all(point / "compress/summary.json"));
+  EXPECT_EQ(summary.at("particles").get<int>(), 150);
+
+  const std::string packing = read_all(point / "pack/packing.xyzr");
+  const std::string granule = read_all(point / "granule/granule.xyzr");
+  const std::string series = read_all(point / "compress/series.csv");
+  const auto packing_time = fs::last_write_time(point / "pack/packing.xyzr");
+  const auto series_time = fs::last_write_time(point / "compress/series.csv");
+
+  const test::AppResult again = test::run_app("run", args());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("reusing the packing"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("reusing the granule"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("already done"), std::string::npos) << again.output;
+  EXPECT_EQ(again.output.find("agglo-pack:"), std::string::npos) << "no stage app ran";
+  EXPECT_EQ(fs::last_write_time(point / "pack/packing.xyzr"), packing_time);
+  EXPECT_EQ(fs::last_write_time(point / "compress/series.csv"), series_time);
+
+  // The friction feeds only the compression (packings are made with pack.friction).
+  const test::AppResult friction = test::run_app("run", args("--set contact.friction=0.2"));
+  ASSERT_EQ(friction.exit_code, 0) << friction.output;
+  EXPECT_NE(friction.output.find("reusing the packing"), std::string::npos) << friction.output;
+  EXPECT_NE(friction.output.find("reusing the granule"), std::string::npos) << friction.output;
+  EXPECT_EQ(read_all(point / "pack/packing.xyzr"), packing);
+  EXPECT_EQ(read_all(point / "granule/granule.xyzr"), granule);
+  EXPECT_NE(read_all(point / "compress/series.csv"), series) << "the compression was redone";
+
+  // The seed feeds the packing, so everything after it is redone.
+  const test::AppResult seed = test::run_app("run", args("--seed 5"));
+  ASSERT_EQ(seed.exit_code, 0) << seed.output;
+  EXPECT_EQ(seed.output.find("reusing the packing"), std::string::npos) << seed.output;
+  EXPECT_NE(read_all(point / "pack/packing.xyzr"), packing);
+  EXPECT_NE(read_all(point / "granule/granule.xyzr"), granule);
+}
+
+TEST_F(RunApp, BadConfigurationExitsTwoAndRunsNoStage) {
+  const test::AppResult r = test::run_app("run", args("--set granule.particles=0"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("granule.particles"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "point" / "pack")) << r.output;
+}
+
+}  // namespace
+}  // namespace agglo
