@@ -24,14 +24,14 @@ std::string read_all(const fs::path& path) {
   return s.str();
 }
 
-// A point small enough for a test: 150 particles cut from 1500, a short strain.
+// A point small enough for a test: 100 particles cut from 1000, a short strain.
 const char* kSmallPoint = R"(
 [granule]
-particles = 150
+particles = 100
 [pack]
-particles = 1500
+particles = 1000
 [compress]
-strain_max = 0.05
+strain_max = 0.03
 inertial_number = 1e-2
 relax_time = 5e-6
 output_every = 200
@@ -64,7 +64,7 @@ TEST_F(RunApp, FinishedStagesAreReusedAndAChangedKeyRedoesOnlyWhatItFeeds) {
   EXPECT_NE(first.output.find("sigma_p/sigma_c ="), std::string::npos) << first.output;
   EXPECT_NE(first.output.find((point / "compress/summary.json").string()), std::string::npos);
   const nlohmann::json summary = nlohmann::json::parse(read_all(point / "compress/summary.json"));
-  EXPECT_EQ(summary.at("particles").get<int>(), 150);
+  EXPECT_EQ(summary.at("particles").get<int>(), 100);
 
   const std::string packing = read_all(point / "pack/packing.xyzr");
   const std::string granule = read_all(point / "granule/granule.xyzr");

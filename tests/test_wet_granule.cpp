@@ -13,20 +13,24 @@
 #include "agglo/granule.hpp"
 #include "agglo/packing.hpp"
 #include "agglo/peak.hpp"
+#include "test_scale.hpp"
 
 namespace agglo {
 namespace {
 
 // Table 1's physics (the paper preset's values), small sizes and a 5x faster load: the quick
-// preset's rate, at which its measured peaks sit within 8 % of the quasi-static ones.
+// preset's rate, at which its measured peaks sit within 8 % of the quasi-static ones. Under
+// sanitizers (small scale) the granule has 200 particles instead of 400.
+std::size_t granule_particles() { return test::small_scale() ? 200 : 400; }
+
 Config experiment_config() {
   Config c;
   c.particles.size_ratio = 1.0;
   c.contact.friction = 0.5;
   c.contact.damping = DampingMode::capped;
   c.capillary.kappa = 0.45;
-  c.pack.particles = 2000;
-  c.granule.particles = 400;
+  c.pack.particles = test::small_scale() ? 1200 : 2000;
+  c.granule.particles = static_cast<int>(granule_particles());
   c.compress.inertial_number = 5e-3;
   c.compress.strain_max = 0.3;
   c.compress.output_every = 500;
@@ -58,8 +62,9 @@ double stress_ratio_near(const std::vector<SeriesRow>& rows, double strain) {
 TEST(WetGranule, PeaksThenDeclinesAndDryCarriesFarLess) {
   const Config wet = experiment_config();
   const PackResult pack = make_packing(wet);
-  const Extraction cut = extract_granule(pack.particles, 400, 0.01, "the test packing");
-  ASSERT_NEAR(static_cast<double>(cut.granule.size()), 400.0, 4.0);
+  const std::size_t count = granule_particles();
+  const Extraction cut = extract_granule(pack.particles, count, 0.01, "the test packing");
+  ASSERT_NEAR(static_cast<double>(cut.granule.size()), static_cast<double>(count), 0.01 * count);
 
   const std::vector<SeriesRow> wet_rows = crush(wet, cut.granule);
   std::vector<double> strain, stress;
