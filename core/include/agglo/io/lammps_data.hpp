@@ -7,6 +7,8 @@
 //   atom_style sphere
 //   boundary f f f
 //   read_data FILE
+// read_lammps_data() reads such a file back, velocities included (bench/compare-lammps runs one
+// prepared workload in both codes from it).
 #include <string>
 
 #include "agglo/box.hpp"
@@ -18,5 +20,20 @@ namespace agglo::io {
 // centre outside `box` is an InputError naming the particle.
 void write_lammps_data(const std::string& path, const ParticleStore& particles, const Box& box,
                        const std::string& title);
+
+// A particle set read back from a LAMMPS data file: the particles with their velocities and
+// angular velocities, and the box.
+struct LammpsData {
+  ParticleStore particles;
+  Box box;
+};
+
+// Reads what write_lammps_data writes (atom_style sphere: "Atoms # sphere" with id type diameter
+// density x y z, optionally followed by image flags, and an optional "Velocities" section), so a
+// workload prepared once runs identically in Agglo and in LAMMPS. Each particle's mass is
+// sphere_mass(diameter/2, density), as LAMMPS computes it. A malformed file (missing header count
+// or box, a short or non-numeric line, a duplicate or unknown id, an atom count that does not
+// match) is an InputError naming the file and the line.
+LammpsData read_lammps_data(const std::string& path);
 
 }  // namespace agglo::io
