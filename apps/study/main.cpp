@@ -7,6 +7,8 @@
 // grid point, the trends), the pictures of Fig. 3-5 with their data and gnuplot scripts, and
 // DIR/report.md. Finished points are not run again, so an interrupted study resumes where it
 // stopped; a failed point is reported and the others go on.
+// With --scheduler slurm the grid goes to Slurm instead, as job arrays with the aggregation as a
+// dependent job (slurm.hpp); --resume then submits only the points still missing.
 // Exit: 0 all done; 1 a point failed or a picture could not be made (tables and report are
 // still written); 2 bad input (nothing run); 130/143 interrupted (running points checkpoint).
 #include <fcntl.h>
@@ -26,6 +28,7 @@
 #include "grid.hpp"
 #include "report.hpp"
 #include "runner.hpp"
+#include "slurm.hpp"
 #include "tables.hpp"
 #include "trends.hpp"
 
@@ -67,22 +70,73 @@ int main(int argc, char** argv) {
   cli.add_flag("--report-only", report_only,
                "run no point: rebuild study.csv, study.json, the figures and report.md from the "
                "runs already finished in --out (default: off)");
+  std::string scheduler = "local";
+  bool dry_run = false, resume = false, slurm_task = false;
+  cli.add_option("--scheduler", scheduler,
+                 "where the points run: \"local\" (study.jobs at once on this machine) or "
+                 "\"slurm\" (submitted as job arrays with sbatch, options from [slurm]; the "
+                 "aggregation runs as a job after them) (default: local)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->type_name("NAME");
+  cli.add_flag("--dry-run", dry_run,
+               "with --scheduler slurm: write the sbatch scripts into DIR/slurm/ and print the "
+               "commands, submit nothing (default: off)");
+  cli.add_flag("--resume", resume,
+               "with --scheduler slurm: submit again only the points without a finished "
+               "compression, in a folder submitted before (the local scheduler always resumes) "
+               "(default: off)");
+  cli.add_flag("--slurm-task", slurm_task,
+               "run the grid point SLURM_ARRAY_TASK_ID and record how it ended; used by the "
+               "array tasks that --scheduler slurm submits (default: off)");
   cli.footer(
       "--threads N sets the threads of each point (wins over study.threads_per_job); --seed N "
       "is the study's base seed, from which each (size ratio, sample) draws its own.");
   return app::run_app("study", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
     const Grid grid = make_grid(config);
+    check_slurm_config(config.slurm);
+    const bool slurm = scheduler == "slurm";
+    if (dry_run && !slurm) throw InputError("--dry-run: only with --scheduler slurm");
+    if (slurm_task && (slurm || report_only))
+      throw InputError("--slurm-task: runs one point; give neither --scheduler nor --report-only");
     const int threads = common.threads ? *common.threads : config.study.threads_per_job;
     const fs::path out = common.out_dir;
     const fs::path runs_dir = out / "runs";
-    const fs::path agglo_run = fs::canonical("/proc/self/exe").parent_path() / "agglo-run";
+    const fs::path self = fs::canonical("/proc/self/exe");
+    const fs::path agglo_run = self.parent_path() / "agglo-run";
     if (!report_only && !fs::exists(agglo_run))
       throw RunError(
           fmt::format("agglo-run not found beside agglo-study ({})", agglo_run.string()));
+    if (slurm && threads < 1)
+      throw InputError(fmt::format(
+          "--threads {}: a Slurm task needs a CPU count (--cpus-per-task); give --threads N or "
+          "study.threads_per_job >= 1",
+          threads));
+
+    if (slurm_task) {
+      // Many tasks share the folder at once: no folder lock, and config.toml stays as the
+      // submitter wrote it (every task loaded it).
+      RunnerOptions options;
+      options.agglo_run = agglo_run;
+      options.runs_dir = runs_dir;
+      options.threads_per_job = threads;
+      return run_slurm_task(grid, config, options);
+    }
     fs::create_directories(runs_dir);
     lock_folder(out);
     write_text(out / "config.toml", to_toml(config));
+
+    if (slurm && !report_only) {
+      SlurmSubmitOptions options;
+      options.study_dir = fs::absolute(out).lexically_normal();
+      options.agglo_study = self;
+      options.threads = threads;
+      options.gnuplot = gnuplot;
+      options.dry_run = dry_run;
+      options.resume = resume;
+      options.quiet = common.quiet;
+      return submit_to_slurm(grid, config, options);
+    }
 
     std::vector<Outcome> outcomes(grid.points.size());
     if (!report_only) {
@@ -120,11 +174,19 @@ int main(int argc, char** argv) {
     for (const Point& p : grid.points) {
       const Outcome& o = outcomes[p.index];
       if (!report_only && !o.finished()) {
-        failed.push_back({p.name, o.message});
+        failed.push_back(
+            {p.name, o.message,
+             o.state == Outcome::State::failed || o.state == Outcome::State::interrupted
+                 ? std::optional<int>(o.exit_code)
+                 : std::nullopt});
         continue;
       }
       if (report_only && !fs::exists(runs_dir / p.name / "compress/summary.json")) {
-        failed.push_back({p.name, "no compress/summary.json (not run or not finished)"});
+        // Run by Slurm: its task's record says how it ended.
+        if (const auto task = slurm_task_failure(out, p))
+          failed.push_back({p.name, task->message, task->exit_code});
+        else
+          failed.push_back({p.name, "no compress/summary.json (not run or not finished)"});
         continue;
       }
       try {
@@ -145,6 +207,12 @@ int main(int argc, char** argv) {
     for (const Figure& f : figures.figures)
       if (f.drawn) drawn.push_back(f.name + ".png");
     summary["figures"] = {{"drawn", drawn}, {"problem", figures.problem}};
+    nlohmann::json failures = nlohmann::json::array();
+    for (const FailedPoint& f : failed)
+      failures.push_back({{"run", f.name},
+                          {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
+                          {"message", f.message}});
+    summary["failures"] = std::move(failures);
     write_text(out / "study.json", summary.dump(2) + "\n");
     write_text(out / "report.md",
                report_markdown({&config, &grid, &points, &runs, &failed, &trends, &figures}));

@@ -2,6 +2,7 @@
 // DIR/report.md: what was run, the table of grid points, the pictures and the trends of SPEC §5
 // with their criteria and the numbers that decide them. A pure function of the runs' results (no
 // clock, no host names), so rerunning a finished study writes the same report.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,9 @@
 namespace agglo::study {
 
 struct FailedPoint {
-  std::string name;     // "sr2/s0/mu0.40"
-  std::string message;  // why
+  std::string name;                             // "sr2/s0/mu0.40"
+  std::string message;                          // why
+  std::optional<int> exit_code = std::nullopt;  // of its agglo-run, if it ran and ended
 };
 
 struct ReportInput {

@@ -55,43 +55,11 @@ std::string clock_text(double seconds) {
   return fmt::format("{:02}:{:02}", s / 60, s % 60);
 }
 
-// A stage folder that agglo-run has completed holds its inputs.toml (written last).
-bool has_stages(const fs::path& run) {
-  return fs::exists(run / "pack/inputs.toml") && fs::exists(run / "granule/inputs.toml");
-}
-
-// Gives `follower` the leader's pack/ and granule/ unless it already has the same ones. The copy
-// goes to a temporary name first, so an interrupted copy is never taken for a finished stage.
-void share_stages(const fs::path& leader, const fs::path& follower) {
-  for (const char* stage : {"pack", "granule"}) {
-    const std::string inputs = read_text(leader / stage / "inputs.toml");
-    if (!inputs.empty() && read_text(follower / stage / "inputs.toml") == inputs) continue;
-    const fs::path partial = follower / (std::string(stage) + ".partial");
-    fs::remove_all(partial);
-    fs::copy(leader / stage, partial, fs::copy_options::recursive);
-    fs::remove_all(follower / stage);
-    fs::rename(partial, follower / stage);
-  }
-}
-
 std::optional<fs::file_time_type> modified(const fs::path& path) {
   std::error_code ec;
   const auto t = fs::last_write_time(path, ec);
   if (ec) return std::nullopt;
   return t;
-}
-
-// The last "error:" line agglo-run and its stages wrote since `offset`, else the last line.
-std::string failure_line(const fs::path& log, std::uintmax_t offset) {
-  std::ifstream in(log, std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(offset));
-  std::string line, last, error;
-  while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    last = line;
-    if (line.find("error:") != std::string::npos) error = line;
-  }
-  return error.empty() ? last : error;
 }
 
 // Strain reached by a running compression: the last row of its series.csv (read from the end,
@@ -194,39 +162,18 @@ class Runner {
     Outcome& outcome = outcomes_[index];
     const fs::path run = dir(p);
     try {
-      fs::create_directories(run);
-      if (!p.is_leader()) {
-        const fs::path leader = dir(grid_.points[p.leader]);
-        if (has_stages(leader)) {
-          share_stages(leader, run);
-        } else if (!has_stages(run)) {
-          outcome.state = State::not_run;
-          outcome.message =
-              fmt::format("not run: the packing or granule of its group failed (see {}/{})",
-                          grid_.points[p.leader].name, kRunLog);
-          event(fmt::format("{} {}", p.name, outcome.message));
-          return;
-        }
+      if (std::string why = ready_point(grid_, options_.runs_dir, p); !why.empty()) {
+        outcome.state = State::not_run;
+        outcome.message = std::move(why);
+        event(fmt::format("{} {}", p.name, outcome.message));
+        return;
       }
-      const fs::path point_file = run / kPointConfig;
-      io::write_file_atomically(point_file.string(), [&](std::ostream& s) {
-        s << "# Written by agglo-study: the study's configuration at the point " << p.name << "\n"
-          << to_toml(point_config(config_, p));
-      });
       Running r;
       r.point = index;
       r.start = Clock::now();
       r.summary_before = modified(run / "compress/summary.json");
-      const fs::path log = run / kRunLog;
-      {
-        std::ofstream header(log, std::ios::app);
-        const std::time_t now = std::time(nullptr);
-        char stamp[32];
-        std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
-        header << "=== agglo-study " << stamp << ": " << p.name << ", seed " << p.seed << "\n";
-      }
-      r.log_offset = fs::file_size(log);
-      r.pid = spawn(run, log);
+      r.log_offset = prepare_point(run, config_, p);
+      r.pid = spawn_agglo_run(options_.agglo_run, run, options_.threads_per_job);
       running_.push_back(r);
       outcome.state = State::running;
     } catch (const std::exception& e) {
@@ -235,32 +182,6 @@ class Runner {
       outcome.message = e.what();
       event(fmt::format("{} FAILED to start: {}", p.name, e.what()));
     }
-  }
-
-  pid_t spawn(const fs::path& run, const fs::path& log) const {
-    std::vector<std::string> args = {options_.agglo_run.string(),
-                                     "--config",
-                                     (run / kPointConfig).string(),
-                                     "--threads",
-                                     std::to_string(options_.threads_per_job),
-                                     "--out",
-                                     run.string()};
-    std::vector<char*> argv;
-    for (std::string& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t files;
-    posix_spawn_file_actions_init(&files);
-    posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
-    pid_t pid = 0;
-    const int error = ::posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&files);
-    if (error != 0)
-      throw RunError(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));
-    return pid;
   }
 
   // Collects one ended agglo-run, if any; true if it did.
@@ -363,6 +284,94 @@ class Runner {
 };
 
 }  // namespace
+
+bool has_stages(const fs::path& run) {
+  return fs::exists(run / "pack/inputs.toml") && fs::exists(run / "granule/inputs.toml");
+}
+
+// The copy goes to a temporary name first, so an interrupted copy is never taken for a finished
+// stage.
+void share_stages(const fs::path& leader, const fs::path& follower) {
+  for (const char* stage : {"pack", "granule"}) {
+    const std::string inputs = read_text(leader / stage / "inputs.toml");
+    if (!inputs.empty() && read_text(follower / stage / "inputs.toml") == inputs) continue;
+    const fs::path partial = follower / (std::string(stage) + ".partial");
+    fs::remove_all(partial);
+    fs::copy(leader / stage, partial, fs::copy_options::recursive);
+    fs::remove_all(follower / stage);
+    fs::rename(partial, follower / stage);
+  }
+}
+
+std::string ready_point(const Grid& grid, const fs::path& runs_dir, const Point& p) {
+  const fs::path run = runs_dir / p.name;
+  fs::create_directories(run);
+  if (p.is_leader()) return {};
+  const Point& leader = grid.points[p.leader];
+  if (has_stages(runs_dir / leader.name)) {
+    share_stages(runs_dir / leader.name, run);
+  } else if (!has_stages(run)) {
+    return fmt::format("not run: the packing or granule of its group failed (see {}/{})",
+                       leader.name, kRunLog);
+  }
+  return {};
+}
+
+std::uintmax_t prepare_point(const fs::path& run, const Config& config, const Point& p) {
+  const fs::path point_file = run / kPointConfig;
+  io::write_file_atomically(point_file.string(), [&](std::ostream& s) {
+    s << "# Written by agglo-study: the study's configuration at the point " << p.name << "\n"
+      << to_toml(point_config(config, p));
+  });
+  const fs::path log = run / kRunLog;
+  {
+    std::ofstream header(log, std::ios::app);
+    const std::time_t now = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+    header << "=== agglo-study " << stamp << ": " << p.name << ", seed " << p.seed << "\n";
+  }
+  return fs::file_size(log);
+}
+
+pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, int threads) {
+  const fs::path log = run / kRunLog;
+  std::vector<std::string> args = {agglo_run.string(),
+                                   "--config",
+                                   (run / kPointConfig).string(),
+                                   "--threads",
+                                   std::to_string(threads),
+                                   "--out",
+                                   run.string()};
+  std::vector<char*> argv;
+  for (std::string& a : args)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int error = ::posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (error != 0) throw RunError(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));
+  return pid;
+}
+
+// The last "error:" line agglo-run and its stages wrote since `offset`, else the last line.
+std::string failure_line(const fs::path& log, std::uintmax_t offset) {
+  std::ifstream in(log, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::string line, last, error;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    last = line;
+    if (line.find("error:") != std::string::npos) error = line;
+  }
+  return error.empty() ? last : error;
+}
 
 RunnerResult run_points(const Grid& grid, const Config& config, const RunnerOptions& options) {
   return Runner(grid, config, options).run();

@@ -12,6 +12,9 @@
 //
 // Each agglo-run writes its output to <run>/agglo-run.log (appended), so the terminal shows only
 // the study's progress line and one line per finished or failed point.
+#include <sys/types.h>
+
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -51,5 +54,32 @@ RunnerResult run_points(const Grid& grid, const Config& config, const RunnerOpti
 // The name of a run folder's files the study writes or reads.
 inline constexpr const char* kPointConfig = "study_point.toml";
 inline constexpr const char* kRunLog = "agglo-run.log";
+
+// The steps of one point, shared by the local runner and the Slurm tasks (slurm.hpp), so a point
+// runs the same way under either scheduler.
+
+// A stage folder that agglo-run has completed holds its inputs.toml (written last).
+bool has_stages(const std::filesystem::path& run);
+
+// Gives `follower` the leader's pack/ and granule/ unless it already has the same ones.
+void share_stages(const std::filesystem::path& leader, const std::filesystem::path& follower);
+
+// Makes the point's folder and gives a follower its group's packing and granule (the leader's,
+// else the ones it already has); returns why the point cannot run (its group's stages failed),
+// empty if it can.
+std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
+                        const Point& point);
+
+// Writes <run>/study_point.toml and a header line in <run>/agglo-run.log; returns the log's size
+// after the header, from where failure_line() reads this run's messages.
+std::uintmax_t prepare_point(const std::filesystem::path& run, const Config& config,
+                             const Point& point);
+
+// Starts agglo-run for the point in `run` with its output appended to <run>/agglo-run.log.
+pid_t spawn_agglo_run(const std::filesystem::path& agglo_run, const std::filesystem::path& run,
+                      int threads);
+
+// The last "error:" line agglo-run and its stages wrote since `offset`, else the last line.
+std::string failure_line(const std::filesystem::path& log, std::uintmax_t offset);
 
 }  // namespace agglo::study
