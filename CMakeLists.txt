@@ -13,6 +13,10 @@ endif()
 option(AGGLO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AGGLO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(AGGLO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AGGLO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; nothing else is built)" OFF)
+if(AGGLO_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "AGGLO_FUZZ needs clang (libFuzzer): use the `fuzz` preset")
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -38,8 +42,19 @@ if(AGGLO_SANITIZE)
                          -fno-sanitize-recover=undefined)
   target_link_options(agglo_flags INTERFACE -fsanitize=address,undefined)
 endif()
+if(AGGLO_FUZZ)
+  # Coverage for libFuzzer in every object; only the fuzz executables link its driver. Any
+  # sanitizer report aborts, so the fuzzer keeps the input that caused it.
+  target_compile_options(agglo_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  target_link_options(agglo_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(core)
+if(AGGLO_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(apps)
 
 if(AGGLO_BUILD_TESTS)

@@ -173,10 +173,44 @@ std::int64_t read_integer(const toml::node& node, const Source& source, std::int
   return i->get();
 }
 
+// Whether `text` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool is_utf8(std::string_view text) {
+  for (std::size_t k = 0; k < text.size();) {
+    const auto lead = static_cast<unsigned char>(text[k]);
+    const int length = lead < 0x80           ? 1
+                       : (lead >> 5) == 0x6  ? 2
+                       : (lead >> 4) == 0xe  ? 3
+                       : (lead >> 3) == 0x1e ? 4
+                                             : 0;
+    if (length == 0 || k + length > text.size()) return false;
+    std::uint32_t code = length == 1 ? lead : lead & (0x7f >> length);
+    for (int m = 1; m < length; ++m) {
+      const auto next = static_cast<unsigned char>(text[k + m]);
+      if ((next >> 6) != 0x2) return false;
+      code = (code << 6) | (next & 0x3f);
+    }
+    static constexpr std::uint32_t smallest[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < smallest[length] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff))
+      return false;
+    k += length;
+  }
+  return true;
+}
+
+// An override's text that is not one TOML value is taken as is, unchecked by the TOML parser; but
+// TOML (what to_toml writes into run.json and checkpoints) holds only UTF-8, and a text that is not
+// would make the run's own record unreadable.
 std::string read_string(const toml::node& node, const Source& source) {
-  if (const auto* s = node.as_string()) return s->get();
-  if (source.raw) return *source.raw;
-  fail_type(node, source, "a string");
+  std::string text;
+  if (const auto* s = node.as_string()) {
+    text = s->get();
+  } else if (source.raw) {
+    text = *source.raw;
+  } else {
+    fail_type(node, source, "a string");
+  }
+  if (!is_utf8(text)) fail(source, "must be UTF-8 text");
+  return text;
 }
 
 template <class Enum>

@@ -5,6 +5,7 @@
 // liquid, the clock and the list's range. The pair list itself is rebuilt on load: which extra
 // pairs a list holds never changes a force (a pair out of reach adds an exact zero), and the
 // contact state follows the pair keys, so the resumed run is bitwise the uninterrupted one.
+#include <cmath>
 #include <limits>
 
 #include "agglo/io/binary.hpp"
@@ -46,8 +47,10 @@ void put_params(io::BinaryWriter& w, const ContactParams& c) {
 ContactParams get_params(io::BinaryReader& r) {
   ContactParams c;
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
-                    &c.contact_angle, &c.lambda_prefactor})
+                    &c.contact_angle, &c.lambda_prefactor}) {
     *v = r.get<double>();
+    if (!(std::isfinite(*v) && *v >= 0)) throw InputError(r.origin() + ": damaged (contact law)");
+  }
   const auto mode = r.get<std::uint8_t>();
   if (mode > static_cast<std::uint8_t>(DampingMode::capped))
     throw InputError(r.origin() + ": damaged (damping mode)");
@@ -72,6 +75,28 @@ LiquidParams get_liquid_params(io::BinaryReader& r) {
   p.update_every = static_cast<int>(every);
   p.contact_angle = r.get<double>();
   return p;
+}
+
+// A checkpoint's numbers are outside input once past the checksum (a file can be made by hand):
+// the pair list's cell grid casts positions to cell indices and the liquid sorts gaps, so a NaN or
+// infinity there would be undefined behaviour, not a clean refusal.
+template <class V>
+bool all_finite(const V& values) {
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+template <class V>
+bool all_at_least(const V& values, double lo) {
+  for (double v : values)
+    if (!(v >= lo)) return false;
+  return true;
+}
+void require(bool ok, const io::BinaryReader& r, const char* what) {
+  if (!ok) throw InputError(r.origin() + ": damaged (" + what + ")");
+}
+bool finite(Vec3 v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
 }  // namespace
@@ -131,16 +156,24 @@ struct SimulationCodec {
     each_field(p, [&](auto& v) { consistent = consistent && v.size() == n; });
     if (!consistent || n == 0)
       throw InputError(r.origin() + ": damaged (inconsistent particle arrays)");
+    each_field(p, [&](auto& v) { require(all_finite(v), r, "non-finite particle state"); });
+    require(all_at_least(p.radius, std::numeric_limits<double>::min()) &&
+                all_at_least(p.inv_mass, 0.0) && all_at_least(p.inv_inertia, 0.0),
+            r, "particle radius or mass");
     const ParticleStore saved = p;
     const ContactParams params = get_params(r);
     const auto dt = r.get<double>();
     const auto skin = r.get<double>();
     const auto range = r.get<double>();
+    require(std::isfinite(dt) && dt > 0 && std::isfinite(skin) && skin > 0 &&
+                std::isfinite(range) && range >= 0,
+            r, "time step, skin or range");
     auto sim = std::make_unique<Simulation>(std::move(p), params, dt, skin);
     Simulation& s = *sim;
     s.range_ = range;
     s.gravity_ = get_vec3(r);
     s.time_ = r.get<double>();
+    require(finite(s.gravity_) && std::isfinite(s.time_), r, "gravity or time");
     s.steps_ = r.get<std::uint64_t>();
     s.lost_bonds_ = r.get<std::uint64_t>();
     const auto walls = r.get<std::uint64_t>();
@@ -153,10 +186,14 @@ struct SimulationCodec {
       wall.velocity = get_vec3(r);
       wall.friction = r.get<double>();
       wall.force = get_vec3(r);
+      require(finite(wall.point) && finite(wall.normal) && finite(wall.velocity) &&
+                  std::isfinite(wall.friction) && finite(wall.force),
+              r, "non-finite wall");
       WallContacts c;
       for (auto* v : {&c.spring_x, &c.spring_y, &c.spring_z, &c.force_x, &c.force_y, &c.force_z}) {
         r.get_vector(*v);
         if (v->size() != n) throw InputError(r.origin() + ": damaged (wall contact arrays)");
+        require(all_finite(*v), r, "non-finite wall contact");
       }
       s.walls_.push_back(std::move(wall));
       s.wall_contacts_.push_back(std::move(c));
@@ -167,7 +204,9 @@ struct SimulationCodec {
     for (auto* v : {&state.spring_x, &state.spring_y, &state.spring_z, &state.bond_volume}) {
       r.get_vector(*v);
       if (v->size() != keys.size()) throw InputError(r.origin() + ": damaged (pair state arrays)");
+      require(all_finite(*v), r, "non-finite pair state");
     }
+    require(all_at_least(state.bond_volume, 0.0), r, "negative bond volume");
     for (std::size_t k = 0; k < keys.size(); ++k) {
       const std::uint64_t i = keys[k] >> 32, j = keys[k] & 0xffffffffULL;
       if (i >= j || j >= n || (k > 0 && keys[k - 1] >= keys[k]))
@@ -181,6 +220,10 @@ struct SimulationCodec {
       auto liquid = std::make_unique<LiquidBonds>(lp);
       r.get_vector(liquid->free_);
       if (liquid->free_.size() != n) throw InputError(r.origin() + ": damaged (free liquid)");
+      require(all_finite(liquid->free_) && all_at_least(liquid->free_, 0.0) &&
+                  std::isfinite(lp.total_volume) && lp.total_volume >= 0 &&
+                  std::isfinite(lp.contact_angle),
+              r, "liquid volumes");
       liquid->formed_ = r.get<std::uint64_t>();
       liquid->broken_ = r.get<std::uint64_t>();
       liquid->max_audit_error_ = r.get<double>();

@@ -121,7 +121,14 @@ StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
   l.automatic = j.at("dt_auto").get<bool>();
   l.dt_damping = j.at("dt_limit_damping").get<double>();
   l.radius_damping = j.at("dt_limit_damping_radius").get<double>();
-  l.contacts_damping = j.at("dt_limit_damping_contacts").get<int>();
+  // Read from a checkpoint, so outside input: a JSON float converted to int out of its range would
+  // be undefined behaviour, hence an integer is required.
+  const nlohmann::json& contacts = j.at("dt_limit_damping_contacts");
+  if (!contacts.is_number_integer() || contacts.get<std::int64_t>() < 0 ||
+      contacts.get<std::int64_t>() > std::numeric_limits<int>::max())
+    throw nlohmann::json::type_error::create(302, "dt_limit_damping_contacts: not a count",
+                                             &contacts);
+  l.contacts_damping = contacts.get<int>();
   l.dt_spring = j.at("dt_limit_spring").get<double>();
   l.radius_spring = j.at("dt_limit_spring_radius").get<double>();
   l.stiffness_spring = j.at("dt_limit_spring_stiffness").get<double>();

@@ -151,6 +151,14 @@ LammpsData read_lammps_data(const std::string& path) {
         if (!index.emplace(id, data.particles.size()).second)
           throw InputError(fmt::format("{}:{}: duplicate atom id {}", path, number, id));
         data.particles.add(id, {v[2], v[3], v[4]}, 0.5 * v[0], v[1]);
+        // A diameter or density at the ends of the double range gives a mass or moment of inertia
+        // that overflows or vanishes: a particle no step can move, and no file can write back.
+        if (const std::size_t i = data.particles.size() - 1;
+            !(std::isfinite(data.particles.inv_mass[i]) && data.particles.inv_mass[i] > 0.0 &&
+              std::isfinite(data.particles.inv_inertia[i]) && data.particles.inv_inertia[i] > 0.0))
+          throw InputError(fmt::format(
+              "{}:{}: diameter {} and density {} give a mass or moment of inertia out of range",
+              path, number, w[2], w[3]));
         break;
       }
       case Section::velocities: {

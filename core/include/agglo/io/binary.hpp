@@ -58,7 +58,8 @@ class BinaryReader {
     if (n > max_size || n > (bytes_.size() - at_) / sizeof(T))
       throw InputError(origin_ + ": damaged (a record is longer than the data)");
     v.resize(n);
-    std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));
+    if (n > 0)  // an empty vector's data() may be null, which memcpy must never get
+      std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
   }
   std::string get_string() {
