@@ -40,7 +40,9 @@ output_every = 200
 class RunApp : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "agglo_run_app";
+    // A folder per test: CTest runs the tests of this fixture at the same time.
+    dir_ = fs::path(::testing::TempDir()) / "agglo_run_app" /
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     std::ofstream(dir_ / "small.toml") << kSmallPoint;
