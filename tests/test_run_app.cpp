@@ -58,9 +58,9 @@ TEST_F(RunApp, FinishedStagesAreReusedAndAChangedKeyRedoesOnlyWhatItFeeds) {
   const fs::path point = dir_ / "point";
   const test::AppResult first = test::run_app("run", args());
   ASSERT_EQ(first.exit_code, 0) << first.output;
-  for (const char* file : {"pack/packing.xyzr", "pack/pack.json", "granule/granule.xyzr",
-                           "granule/granule.json", "compress/summary.json", "compress/series.csv",
-                           "compress/run.json"})
+  for (const char* file :
+       {"pack/packing.xyzr", "pack/pack.json", "granule/granule.xyzr", "granule/granule.json",
+        "compress/summary.json", "compress/series.csv", "compress/run.json"})
     EXPECT_TRUE(fs::exists(point / file)) << file;
   // What a user reads at the end: the headline numbers and where the files are.
   EXPECT_NE(first.output.find("sigma_p/sigma_c ="), std::string::npos) << first.output;

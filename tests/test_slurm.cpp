@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app_runner.hpp"
+#include "tiny_study.hpp"
 
 namespace agglo {
 namespace {
@@ -165,25 +166,7 @@ std::string wait_for_job(const std::string& job, std::chrono::seconds limit, std
   return "";
 }
 
-const char* kTiny = R"(
-[granule]
-particles = 150
-[pack]
-particles = 1500
-[compress]
-strain_max = 0.08
-inertial_number = 1e-2
-relax_time = 5e-6
-output_every = 200
-[run]
-checkpoint_every = 20000
-[study]
-friction = [0.0, 0.6]
-size_ratio = [1.0, 2.0]
-samples = 1
-jobs = 2
-threads_per_job = 1
-)";
+const char* const kTiny = test::kTinyStudy;
 
 std::string study_args(const fs::path& dir, const std::string& name) {
   return fmt::format("--config {}/data/presets/quick.toml --config {}/tiny.toml --out {}/{}",

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app_runner.hpp"
+#include "tiny_study.hpp"
 
 namespace agglo {
 namespace {
@@ -118,25 +119,7 @@ std::string verdict(const json& study, const std::string& id) {
 // A real tiny study: 2 size ratios x 2 frictions x 1 sample, ~150-particle granules, a short
 // strain at a large inertial number.
 
-const char* kTiny = R"(
-[granule]
-particles = 150
-[pack]
-particles = 1500
-[compress]
-strain_max = 0.08
-inertial_number = 1e-2
-relax_time = 5e-6
-output_every = 200
-[run]
-checkpoint_every = 20000
-[study]
-friction = [0.0, 0.6]
-size_ratio = [1.0, 2.0]
-samples = 1
-jobs = 2
-threads_per_job = 1
-)";
+const char* const kTiny = test::kTinyStudy;
 
 const char* kTinyRuns[] = {"sr1/s0/mu0.00", "sr1/s0/mu0.60", "sr2/s0/mu0.00", "sr2/s0/mu0.60"};
 

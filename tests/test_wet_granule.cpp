@@ -21,7 +21,9 @@ namespace {
 // Table 1's physics (the paper preset's values), small sizes and a 5x faster load: the quick
 // preset's rate, at which its measured peaks sit within 8 % of the quasi-static ones. Under
 // sanitizers (small scale) the granule has 200 particles instead of 400.
-std::size_t granule_particles() { return test::small_scale() ? 200 : 400; }
+std::size_t granule_particles() {
+  return test::small_scale() ? 200 : 400;
+}
 
 Config experiment_config() {
   Config c;

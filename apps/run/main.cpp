@@ -120,10 +120,11 @@ void print_outcome(const fs::path& out) {
   fmt::print("  peak stress   sigma_p/sigma_c = {:.4g} at strain {:.4g}{}\n",
              s.at("peak_stress_ratio").get<double>(), s.at("peak_strain").get<double>(),
              s.at("peak_found").get<bool>() ? "" : " (no peak: the stress was still rising)");
-  fmt::print("  granule       {} particles, D = {:.4g} um, packing fraction {:.4f}, wet "
-             "coordination {:.3f}\n",
-             s.at("particles").get<long long>(), 1e6 * s.at("diameter").get<double>(),
-             s.at("packing_fraction").get<double>(), s.at("wet_coordination").get<double>());
+  fmt::print(
+      "  granule       {} particles, D = {:.4g} um, packing fraction {:.4f}, wet "
+      "coordination {:.3f}\n",
+      s.at("particles").get<long long>(), 1e6 * s.at("diameter").get<double>(),
+      s.at("packing_fraction").get<double>(), s.at("wet_coordination").get<double>());
   fmt::print("  results       {0}/summary.json, {0}/series.csv, {0}/run.json\n", compress.string());
   fmt::print("  stages        {}/ (packing), {}/ (granule)\n", (out / "pack").string(),
              (out / "granule").string());

@@ -1,7 +1,5 @@
 #include "figures.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,8 +12,7 @@
 #include <fmt/format.h>
 
 #include "agglo/io/atomic_file.hpp"
-
-extern char** environ;
+#include "spawn.hpp"
 
 namespace agglo::study {
 
@@ -217,22 +214,9 @@ std::string find_program(const std::string& name) {
 // `log`; returns its exit code (-1 if it could not start).
 int run_gnuplot(const std::string& program, const fs::path& out, const std::string& name,
                 const fs::path& log) {
-  std::vector<std::string> args = {program, "-e", fmt::format("outfile='{}.png.partial'", name),
-                                   name + ".gp"};
-  std::vector<char*> argv;
-  for (std::string& a : args)
-    argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addchdir_np(&files, out.c_str());
   pid_t pid = 0;
-  const int error = ::posix_spawn(&pid, program.c_str(), &files, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
+  const int error = spawn_logged(
+      {program, "-e", fmt::format("outfile='{}.png.partial'", name), name + ".gp"}, log, out, pid);
   if (error != 0) return -1;
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {

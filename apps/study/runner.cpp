@@ -1,8 +1,6 @@
 #include "runner.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -24,8 +22,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "progress.hpp"
-
-extern char** environ;
+#include "spawn.hpp"
 
 namespace agglo::study {
 
@@ -343,19 +340,8 @@ pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, int thread
                                    std::to_string(threads),
                                    "--out",
                                    run.string()};
-  std::vector<char*> argv;
-  for (std::string& a : args)
-    argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
   pid_t pid = 0;
-  const int error = ::posix_spawn(&pid, argv[0], &files, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
+  const int error = spawn_logged(args, log, {}, pid);
   if (error != 0) throw RunError(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));
   return pid;
 }

@@ -69,10 +69,9 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
       // a liquid bridge's pull along n. The spring of a pair out of contact is zero (SPEC §2).
       spring_x[q] = spring_y[q] = spring_z[q] = 0.0;
       const double vb = bond_volume[q];
-      const double fc =
-          vb > 0.0
-              ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle, c.lambda_prefactor)
-              : 0.0;
+      const double fc = vb > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle,
+                                                           c.lambda_prefactor)
+                                 : 0.0;
       // The same arithmetic as the contact path with f_e = f_d = f_t = 0, so even the signs of
       // zeros are those it would give.
       const double fn = 0.0 + fc;
@@ -96,10 +95,9 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
     const double fe = normal_elastic(c.k_n, h);
     const double fd = normal_damping(gn, vn, h);
     const double vb = bond_volume[q];
-    const double fc =
-        vb > 0.0
-            ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle, c.lambda_prefactor)
-            : 0.0;
+    const double fc = vb > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle,
+                                                         c.lambda_prefactor)
+                               : 0.0;
 
     const Vec3 old{spring_x[q], spring_y[q], spring_z[q]};
     const Vec3 trial = spring_onto_tangent_plane(old, n) + spring_dt * vt;
