@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+option(AGGLO_NATIVE "Build for this machine's processor (-march=native)" OFF)
 option(AGGLO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AGGLO_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(AGGLO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -32,11 +33,19 @@ find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOX
              FiltersCore FiltersSources RenderingCore RenderingOpenGL2 RenderingFreeType
              RenderingAnnotation)
 
-# Flags every Agglo target shares. -fno-math-errno lets GCC vectorise the pair kernel's sqrt
-# (results unchanged: errno is never read). No -ffast-math: it would break bitwise reproducibility.
+# Flags every Agglo target shares; none changes a result. -fno-math-errno and -fno-trapping-math
+# let GCC vectorise the branch-free pair kernel (its sqrt, and the selects of lanes that divide by
+# zero: errno and floating-point traps are never read). -ffp-contract=off keeps a * b + c two
+# roundings, so a build with FMA (AGGLO_NATIVE) gives the same bits as one without. No
+# -ffast-math: it would break bitwise reproducibility.
 add_library(agglo_flags INTERFACE)
 target_compile_options(agglo_flags INTERFACE -Wall -Wextra -Wpedantic -fno-math-errno
-                       $<$<CONFIG:Release>:-O3>)
+                       -fno-trapping-math -ffp-contract=off $<$<CONFIG:Release>:-O3>)
+if(AGGLO_NATIVE)
+  # The machine's own vector units (AVX2 or AVX-512 gathers for the pair kernel): faster, same
+  # results, but the binaries may not run on an older processor.
+  target_compile_options(agglo_flags INTERFACE -march=native)
+endif()
 if(AGGLO_SANITIZE)
   target_compile_options(agglo_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)

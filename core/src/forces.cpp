@@ -3,9 +3,23 @@
 #include <cmath>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/pair_coefficients.hpp"
 #include "agglo/reduce.hpp"
 
 namespace agglo {
+
+namespace {
+
+// a if `condition`, else b: a select, not a branch, when both are already computed.
+inline double pick(bool condition, double a, double b) {
+  return condition ? a : b;
+}
+
+// Pairs per unit of work of the threaded kernels: small enough to share out evenly, large enough
+// for the vector loop inside.
+constexpr std::size_t kPairBlock = 512;
+
+}  // namespace
 
 void PairForces::resize(std::size_t pairs) {
   for (auto* f : {&fx, &fy, &fz, &nx, &ny, &nz, &tx, &ty, &tz, &normal, &capillary, &gap})
@@ -13,75 +27,40 @@ void PairForces::resize(std::size_t pairs) {
   sliding.resize(pairs);
 }
 
-void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairState& state,
-                         const ContactParams& c, double spring_dt, PairForces& out) {
-  const std::size_t np = pairs.size();
-  out.resize(np);
-  // Raw restrict pointers: through the vectors (and the byte-wide `sliding` store, which may alias
-  // anything) the compiler would reload every array's base address for every pair.
-  const int* __restrict first = pairs.first.data();
-  const int* __restrict second = pairs.second.data();
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  const double* __restrict radius = p.radius.data();
-  const double* __restrict inv_mass = p.inv_mass.data();
-  const double* __restrict bond_volume = state.bond_volume.data();
-  double* __restrict spring_x = state.spring_x.data();
-  double* __restrict spring_y = state.spring_y.data();
-  double* __restrict spring_z = state.spring_z.data();
-  double* __restrict fx = out.fx.data();
-  double* __restrict fy = out.fy.data();
-  double* __restrict fz = out.fz.data();
-  double* __restrict nx = out.nx.data();
-  double* __restrict ny = out.ny.data();
-  double* __restrict nz = out.nz.data();
-  double* __restrict tx = out.tx.data();
-  double* __restrict ty = out.ty.data();
-  double* __restrict tz = out.tz.data();
-  double* __restrict normal = out.normal.data();
-  double* __restrict capillary = out.capillary.data();
-  double* __restrict gap = out.gap.data();
-  std::uint8_t* __restrict sliding = out.sliding.data();
-#pragma omp parallel for schedule(static)
-  for (std::size_t q = 0; q < np; ++q) {
+namespace {
+
+// The contact arithmetic of pairs [begin, end). A function of its own, with every array a restrict
+// parameter: inside an OpenMP region GCC would reload the arrays through the region's shared data
+// and not vectorise. The loop needs gathers (x[i], x[j]), which x86-64's baseline lacks: an AVX2
+// clone is built beside the baseline one and the loader picks the one the processor runs. Both
+// give the same bits (no FMA contraction: -ffp-contract=off).
+__attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(std::size_t begin, std::size_t end, const int* __restrict first,
+                             const int* __restrict second, const double* __restrict x,
+                             const double* __restrict y, const double* __restrict z,
+                             const double* __restrict vx, const double* __restrict vy,
+                             const double* __restrict vz, const double* __restrict wx,
+                             const double* __restrict wy, const double* __restrict wz,
+                             const double* __restrict radius, const double* __restrict gamma_n,
+                             const double* __restrict gamma_t, double* __restrict spring_x,
+                             double* __restrict spring_y, double* __restrict spring_z,
+                             double* __restrict fx, double* __restrict fy, double* __restrict fz,
+                             double* __restrict nx, double* __restrict ny, double* __restrict nz,
+                             double* __restrict tx, double* __restrict ty, double* __restrict tz,
+                             double* __restrict normal, double* __restrict capillary,
+                             double* __restrict gap, std::uint8_t* __restrict sliding, double k_n,
+                             double k_t, double friction, double spring_dt) {
+  // Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
+  // the list) select zeros, so the loop vectorises. Each select keeps the bits of the branchy
+  // form (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root
+  // of a lane that is then thrown away may give inf or NaN, never a trap.
+  for (std::size_t q = begin; q < end; ++q) {
     const int i = first[q], j = second[q];
     const double ri = radius[i], rj = radius[j];
     const Vec3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
     const double dist = norm(d);
     const Vec3 n = (1.0 / dist) * d;
     const double h = dist - ri - rj;
-    nx[q] = n.x;
-    ny[q] = n.y;
-    nz[q] = n.z;
-    gap[q] = h;
-    tx[q] = ty[q] = tz[q] = 0.0;
-    sliding[q] = 0;
-
-    if (!(h < 0.0)) {
-      // Apart (a third or more of the listed pairs): no spring, no dashpot, no friction, at most
-      // a liquid bridge's pull along n. The spring of a pair out of contact is zero (SPEC §2).
-      spring_x[q] = spring_y[q] = spring_z[q] = 0.0;
-      const double vb = bond_volume[q];
-      const double fc = vb > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle,
-                                                           c.lambda_prefactor)
-                                 : 0.0;
-      // The same arithmetic as the contact path with f_e = f_d = f_t = 0, so even the signs of
-      // zeros are those it would give.
-      const double fn = 0.0 + fc;
-      fx[q] = fn * n.x + 0.0;
-      fy[q] = fn * n.y + 0.0;
-      fz[q] = fn * n.z + 0.0;
-      normal[q] = fn;
-      capillary[q] = fc;
-      continue;
-    }
+    const bool touching = h < 0.0;
 
     // Velocity of j relative to i at the contact point (SPEC §1).
     const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
@@ -89,35 +68,104 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs, PairStat
     const double vn = dot(vc, n);
     const Vec3 vt = vc - vn * n;
 
-    const double m_eff = 1.0 / (inv_mass[i] + inv_mass[j]);
-    const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-    const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
-    const double fe = normal_elastic(c.k_n, h);
-    const double fd = normal_damping(gn, vn, h);
-    const double vb = bond_volume[q];
-    const double fc = vb > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, vb, c.contact_angle,
-                                                         c.lambda_prefactor)
-                               : 0.0;
+    const double gn = gamma_n[q], gt = gamma_t[q];
+    const double fe = pick(touching, -k_n * h, 0.0);
+    // Apart this is -gn * 0 = -0, which fe + fd turns into +0 (fe is +0): the bits of 0. The
+    // select goes on v_n, not on the product, so the load of gn is not a conditional one.
+    const double fd = -gn * pick(touching, vn, 0.0);
 
+    // spring_onto_tangent_plane() and tangential_force() of contact_law.hpp, as selects.
     const Vec3 old{spring_x[q], spring_y[q], spring_z[q]};
-    const Vec3 trial = spring_onto_tangent_plane(old, n) + spring_dt * vt;
-    const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
-    spring_x[q] = t.spring.x;
-    spring_y[q] = t.spring.y;
-    spring_z[q] = t.spring.z;
+    const Vec3 projected = old - dot(old, n) * n;
+    const double projected2 = norm2(projected);
+    const double keep_length = std::sqrt(norm2(old) / projected2);
+    const bool degenerate = projected2 <= 0.0;
+    const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
+                      pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
+                      pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+    const Vec3 trial = -(k_t * spring + gt * vt);
+    const double pressing = fe + fd;
+    const double limit = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
+    const double magnitude = norm(trial);
+    const bool slides = !(magnitude <= limit);
+    const Vec3 cut = (limit / magnitude) * trial;
+    const Vec3 reset = (-1.0 / k_t) * (cut + gt * vt);
+    const Vec3 ft{pick(touching, pick(slides, cut.x, trial.x), 0.0),
+                  pick(touching, pick(slides, cut.y, trial.y), 0.0),
+                  pick(touching, pick(slides, cut.z, trial.z), 0.0)};
+    spring_x[q] = pick(touching, pick(slides, reset.x, spring.x), 0.0);
+    spring_y[q] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
+    spring_z[q] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
 
-    const double fn = fe + fd + fc;
-    const Vec3 f = fn * n + t.force;
-    const Vec3 nxft = cross(n, t.force);
+    // The liquid bridge's pull, f_c, is added by add_capillary_forces().
+    const double fn = fe + fd;
+    const Vec3 f = fn * n + ft;
+    const Vec3 nxft = cross(n, ft);
+    nx[q] = n.x;
+    ny[q] = n.y;
+    nz[q] = n.z;
+    gap[q] = h;
     fx[q] = f.x;
     fy[q] = f.y;
     fz[q] = f.z;
-    tx[q] = nxft.x;
-    ty[q] = nxft.y;
-    tz[q] = nxft.z;
+    tx[q] = pick(touching, nxft.x, 0.0);
+    ty[q] = pick(touching, nxft.y, 0.0);
+    tz[q] = pick(touching, nxft.z, 0.0);
     normal[q] = fn;
+    capillary[q] = 0.0;
+    sliding[q] = touching & slides;
+  }
+}
+
+}  // namespace
+
+void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
+                         const PairCoefficients& coeff, PairState& state, const ContactParams& c,
+                         double spring_dt, PairForces& out) {
+  const std::size_t np = pairs.size();
+  out.resize(np);
+  const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < blocks; ++b)
+    contact_forces_of_block(
+        b * kPairBlock, std::min(np, (b + 1) * kPairBlock), pairs.first.data(),
+        pairs.second.data(), p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(),
+        p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
+        coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(), state.spring_y.data(),
+        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
+        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        out.normal.data(), out.capillary.data(), out.gap.data(), out.sliding.data(), c.k_n, c.k_t,
+        c.friction, spring_dt);
+}
+
+void add_capillary_forces(const PairCoefficients& coeff, const PairState& state,
+                          const ContactParams& c, PairForces& out) {
+  const std::size_t np = state.size();
+  const double* __restrict bond_volume = state.bond_volume.data();
+  const double* __restrict bridge_force = coeff.bridge_force.data();
+  const double* __restrict decay_prefactor = coeff.decay_prefactor.data();
+  const double* __restrict harmonic_radius = coeff.harmonic_radius.data();
+  const double* __restrict gap = out.gap.data();
+  const double* __restrict nx = out.nx.data();
+  const double* __restrict ny = out.ny.data();
+  const double* __restrict nz = out.nz.data();
+  double* __restrict fx = out.fx.data();
+  double* __restrict fy = out.fy.data();
+  double* __restrict fz = out.fz.data();
+  double* __restrict normal = out.normal.data();
+  double* __restrict capillary = out.capillary.data();
+  const double contact_angle = c.contact_angle;
+#pragma omp parallel for schedule(static)
+  for (std::size_t q = 0; q < np; ++q) {
+    const double vb = bond_volume[q];
+    if (!(vb > 0.0)) continue;
+    const BridgeConstants b{bridge_force[q], decay_prefactor[q], harmonic_radius[q]};
+    const double fc = capillary_force_of_bridge(b, gap[q], vb, contact_angle);
     capillary[q] = fc;
-    sliding[q] = t.sliding ? 1 : 0;
+    normal[q] += fc;
+    fx[q] += fc * nx[q];
+    fy[q] += fc * ny[q];
+    fz[q] += fc * nz[q];
   }
 }
 
@@ -156,41 +204,60 @@ void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForce
   }
 }
 
-namespace {
-
-struct WallSum {
-  double x = 0, y = 0, z = 0;
-  WallSum& operator+=(const WallSum& o) {
-    x += o.x;
-    y += o.y;
-    z += o.z;
-    return *this;
+void update_wall_candidates(const ParticleStore& p, const PairList& pairs,
+                            const std::vector<PlanarWall>& walls,
+                            std::vector<WallContacts>& contacts,
+                            std::vector<WallCandidates>& candidates) {
+  candidates.resize(walls.size());
+  const double skin = pairs.skin();
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const PlanarWall& wall = walls[w];
+    WallCandidates& list = candidates[w];
+    const Vec3 moved = wall.point - list.point;
+    const bool fresh = list.list_build == pairs.builds() && list.particle_count == p.size() &&
+                       wall.normal.x == list.normal.x && wall.normal.y == list.normal.y &&
+                       wall.normal.z == list.normal.z && norm2(moved) < 0.25 * skin * skin;
+    if (fresh) continue;
+    // Since this build a particle moves less than a skin (skin/2 from where the pair list saw it,
+    // which may be skin/2 from here) and the wall less than skin/2: a gap of two skins cannot
+    // close before the next build.
+    list.particles.clear();
+    WallContacts& wc = contacts[w];
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (wall.gap(p.position(i), p.radius[i]) < 2.0 * skin) {
+        list.particles.push_back(static_cast<int>(i));
+      } else {
+        // Out of reach, hence out of contact: no spring, no force (as every contact that opens).
+        wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
+        wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
+      }
+    }
+    list.point = wall.point;
+    list.normal = wall.normal;
+    list.list_build = pairs.builds();
+    list.particle_count = p.size();
   }
-};
-
-}  // namespace
+}
 
 void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
-                     std::vector<WallContacts>& contacts, const ContactParams& c,
+                     std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates, const ContactParams& c,
                      double spring_dt) {
-  const std::size_t n = p.size();
   for (std::size_t w = 0; w < walls.size(); ++w) {
     PlanarWall& wall = walls[w];
     WallContacts& wc = contacts[w];
+    const std::vector<int>& near = candidates[w].particles;
+    const std::size_t count = near.size();
     // Seen from the particle (i), the wall (j) lies along -normal.
     const Vec3 nw = -wall.normal;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) if (count >= 4096)
+    for (std::size_t k = 0; k < count; ++k) {
+      const int i = near[k];
       const double r = p.radius[i];
       const double h = wall.gap(p.position(i), r);
       if (!(h < 0.0)) {
-        // Almost every particle is away from a given wall: read its zeros rather than write
-        // them again every step (6 stores per particle and wall would dominate this loop).
-        if (wc.spring_x[i] != 0.0 || wc.spring_y[i] != 0.0 || wc.spring_z[i] != 0.0 ||
-            wc.force_x[i] != 0.0 || wc.force_y[i] != 0.0 || wc.force_z[i] != 0.0) {
-          wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
-          wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
-        }
+        wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
+        wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
         continue;
       }
       const Vec3 vc = wall.velocity - p.velocity(i) - cross(r * p.angular_velocity(i), nw);
@@ -219,10 +286,22 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       p.ty[i] += torque.y;
       p.tz[i] += torque.z;
     }
-    const WallSum total = ordered_sum<WallSum>(n, [&](std::size_t i) {
-      return WallSum{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
-    });
-    wall.force = {total.x, total.y, total.z};
+    // The wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle
+    // order: the particles off the list hold zeros, which change no sum, so this is the sum over
+    // every particle, bit for bit, for any thread count.
+    Vec3 total, block;
+    std::size_t current = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = static_cast<std::size_t>(near[k]);
+      if (i / kReduceBlock != current) {
+        total += block;
+        block = {};
+        current = i / kReduceBlock;
+      }
+      block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
+    }
+    total += block;
+    wall.force = total;
   }
 }
 

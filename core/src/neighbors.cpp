@@ -86,15 +86,11 @@ void PairList::build_gather(std::size_t n) {
 
 bool PairList::needs_rebuild(const ParticleStore& p) const {
   const std::size_t n = p.size();
-  if (ref_x_.size() != n) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
+  if (!has_reference(n)) return true;
   bool exceeded = false;
 #pragma omp parallel for schedule(static) reduction(|| : exceeded)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.x[i] - ref_x_[i], dy = p.y[i] - ref_y_[i], dz = p.z[i] - ref_z_[i];
-    // A non-finite position also asks for a rebuild; the blow-up guard reports it.
-    exceeded = exceeded || !(dx * dx + dy * dy + dz * dz <= limit2);
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    exceeded = exceeded || moved_too_far(i, p.x[i], p.y[i], p.z[i]);
   return exceeded;
 }
 

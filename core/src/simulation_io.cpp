@@ -234,7 +234,7 @@ struct SimulationCodec {
     s.particles_ = saved;
     // Per-pair forces for observers, evaluated on a copy so the saved springs stay untouched.
     PairState scratch = s.state_;
-    compute_pair_forces(s.particles_, s.pairs_, scratch, s.params_, 0.0, s.pair_forces_);
+    s.evaluate_pair_forces(scratch, 0.0);
     return sim;
   }
 };

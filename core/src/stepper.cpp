@@ -47,10 +47,18 @@ void Simulation::rebuild_pairs() {
   if (liquid_ && !report.lost.empty()) liquid_->keep_as_films(particles_, report.lost);
 }
 
+void Simulation::evaluate_pair_forces(PairState& state, double spring_dt) {
+  pair_coefficients_.update(particles_, pairs_, params_);
+  compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
+                      pair_forces_);
+  add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
+}
+
 void Simulation::compute_forces(double spring_dt) {
-  compute_pair_forces(particles_, pairs_, state_, params_, spring_dt, pair_forces_);
+  evaluate_pair_forces(state_, spring_dt);
   gather_pair_forces(particles_, pairs_, pair_forces_);
-  add_wall_forces(particles_, walls_, wall_contacts_, params_, spring_dt);
+  update_wall_candidates(particles_, pairs_, walls_, wall_contacts_, wall_candidates_);
+  add_wall_forces(particles_, walls_, wall_contacts_, wall_candidates_, params_, spring_dt);
   if (norm2(gravity_) > 0.0) add_body_acceleration(particles_, gravity_);
 }
 
@@ -62,10 +70,11 @@ void Simulation::set_gravity(Vec3 gravity) {
 void Simulation::prime_forces() {
   // The contact state (springs) must not change: evaluate on copies, keep only the forces.
   PairState springs = state_;
-  std::vector<WallContacts> wall_springs = wall_contacts_;
-  compute_pair_forces(particles_, pairs_, springs, params_, 0.0, pair_forces_);
+  evaluate_pair_forces(springs, 0.0);
   gather_pair_forces(particles_, pairs_, pair_forces_);
-  add_wall_forces(particles_, walls_, wall_springs, params_, 0.0);
+  update_wall_candidates(particles_, pairs_, walls_, wall_contacts_, wall_candidates_);
+  std::vector<WallContacts> wall_springs = wall_contacts_;
+  add_wall_forces(particles_, walls_, wall_springs, wall_candidates_, params_, 0.0);
   for (std::size_t w = 0; w < wall_contacts_.size(); ++w) {
     wall_contacts_[w].force_x = std::move(wall_springs[w].force_x);
     wall_contacts_[w].force_y = std::move(wall_springs[w].force_y);
@@ -76,7 +85,7 @@ void Simulation::prime_forces() {
 
 void Simulation::refresh_pair_forces() {
   PairState springs = state_;
-  compute_pair_forces(particles_, pairs_, springs, params_, 0.0, pair_forces_);
+  evaluate_pair_forces(springs, 0.0);
 }
 
 void Simulation::half_kick() {
@@ -95,25 +104,36 @@ void Simulation::half_kick() {
   }
 }
 
-void Simulation::drift() {
+bool Simulation::kick_and_drift() {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
-  const double dt = dt_;
+  const double h = 0.5 * dt_, dt = dt_;
   // The blow-up guard rides on the drift: a step longer than the skin, or a non-finite one, means
   // the run has diverged (a time step or stiffness out of range), and nothing after it is physics.
+  // The pair list's rebuild test rides on it too: one pass over the particles, not three.
   const double limit2 = skin_ * skin_;
-  bool diverged = false;
-#pragma omp parallel for schedule(static) reduction(|| : diverged)
+  const bool known = pairs_.has_reference(n);
+  bool diverged = false, moved_too_far = !known;
+#pragma omp parallel for schedule(static) reduction(|| : diverged, moved_too_far)
   for (std::size_t i = 0; i < n; ++i) {
+    const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
+    p.vx[i] += a * p.fx[i];
+    p.vy[i] += a * p.fy[i];
+    p.vz[i] += a * p.fz[i];
+    p.wx[i] += b * p.tx[i];
+    p.wy[i] += b * p.ty[i];
+    p.wz[i] += b * p.tz[i];
     const double dx = dt * p.vx[i], dy = dt * p.vy[i], dz = dt * p.vz[i];
     p.x[i] += dx;
     p.y[i] += dy;
     p.z[i] += dz;
     diverged = diverged || !(dx * dx + dy * dy + dz * dz <= limit2);
+    if (known) moved_too_far = moved_too_far || pairs_.moved_too_far(i, p.x[i], p.y[i], p.z[i]);
   }
   if (diverged) report_divergence();
   for (PlanarWall& w : walls_)
     w.point += dt * w.velocity;
+  return moved_too_far;
 }
 
 void Simulation::report_divergence() const {
@@ -148,9 +168,7 @@ void Simulation::report_divergence() const {
 }
 
 void Simulation::step() {
-  half_kick();
-  drift();
-  if (pairs_.needs_rebuild(particles_)) rebuild_pairs();
+  if (kick_and_drift()) rebuild_pairs();
   compute_forces(dt_);
   if (liquid_) liquid_->after_forces(*this);
   half_kick();

@@ -7,6 +7,7 @@
 #include "agglo/contact_params.hpp"
 #include "agglo/contacts.hpp"
 #include "agglo/neighbors.hpp"
+#include "agglo/pair_coefficients.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/walls.hpp"
 
@@ -23,17 +24,34 @@ struct PairForces {
   void resize(std::size_t pairs);
 };
 
-// Evaluates every pair's force at the current positions and velocities. The tangential springs
-// advance by v_t * spring_dt (dt in a step; 0 when only priming the forces of a new scene).
-void compute_pair_forces(const ParticleStore& particles, const PairList& pairs, PairState& state,
+// Evaluates every pair's contact force (spring, dashpots, friction) at the current positions and
+// velocities; the capillary force is left to add_capillary_forces(). The tangential springs advance
+// by v_t * spring_dt (dt in a step; 0 when only priming the forces of a new scene). `coefficients`
+// must be up to date with `pairs` (PairCoefficients::update).
+void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
+                         const PairCoefficients& coefficients, PairState& state,
                          const ContactParams& params, double spring_dt, PairForces& out);
+
+// Adds each liquid bond's capillary force (SPEC §2, eq. 2-4) to the pair forces that
+// compute_pair_forces() left, at the gaps it found.
+void add_capillary_forces(const PairCoefficients& coefficients, const PairState& state,
+                          const ContactParams& params, PairForces& out);
 
 // Sets every particle's force and torque to the sum of its pairs', in ascending pair order.
 void gather_pair_forces(ParticleStore& particles, const PairList& pairs, const PairForces& forces);
 
-// Adds the wall contacts to the particles' forces and torques and sets each wall's total force.
+// Brings each wall's candidate list up to date with the particles, the pair list and the wall
+// (see WallCandidates); particles that leave a list have their contact state zeroed.
+void update_wall_candidates(const ParticleStore& particles, const PairList& pairs,
+                            const std::vector<PlanarWall>& walls,
+                            std::vector<WallContacts>& contacts,
+                            std::vector<WallCandidates>& candidates);
+
+// Adds the wall contacts of the candidates to the particles' forces and torques and sets each
+// wall's total force.
 void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
-                     std::vector<WallContacts>& contacts, const ContactParams& params,
+                     std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates, const ContactParams& params,
                      double spring_dt);
 
 // Adds m g to every particle's force.

@@ -22,6 +22,13 @@ class PairList {
 
   // True once some particle has moved more than skin/2 since the last build.
   bool needs_rebuild(const ParticleStore& particles) const;
+  // The same test for one particle at (x, y, z), for loops that move the particles and ask at
+  // once; valid while has_reference() for the store's size. A non-finite position asks too.
+  bool has_reference(std::size_t particle_count) const { return ref_x_.size() == particle_count; }
+  bool moved_too_far(std::size_t i, double x, double y, double z) const {
+    const double dx = x - ref_x_[i], dy = y - ref_y_[i], dz = z - ref_z_[i];
+    return !(dx * dx + dy * dy + dz * dz <= 0.25 * skin_ * skin_);
+  }
 
   std::size_t size() const { return first.size(); }
   double range() const { return range_; }

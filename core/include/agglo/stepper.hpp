@@ -100,10 +100,13 @@ class Simulation {
 
  private:
   void half_kick();
-  void drift();
+  // The first half kick and the drift; true when the pair list must be rebuilt.
+  bool kick_and_drift();
   [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
   void compute_forces(double spring_dt);
+  // The per-pair forces (contact and capillary) with the given springs.
+  void evaluate_pair_forces(PairState& state, double spring_dt);
 
   ParticleStore particles_;
   ContactParams params_;
@@ -116,7 +119,9 @@ class Simulation {
   std::vector<WallContacts> wall_contacts_;
   PairList pairs_;
   PairState state_;
+  PairCoefficients pair_coefficients_;
   PairForces pair_forces_;
+  std::vector<WallCandidates> wall_candidates_;
   std::unique_ptr<LiquidBonds> liquid_;
   friend struct SimulationCodec;
 };

@@ -1,7 +1,9 @@
 #pragma once
 // Planar walls (platens, box walls): a plane moving with a prescribed velocity. Particles meet a
 // wall as a partner of infinite mass and radius, with the contact laws of SPEC §2 (dry: no liquid).
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "agglo/aligned.hpp"
 #include "agglo/vec3.hpp"
@@ -29,6 +31,16 @@ struct WallContacts {
     for (auto* f : {&spring_x, &spring_y, &spring_z, &force_x, &force_y, &force_z})
       f->assign(particles, 0.0);
   }
+};
+
+// The particles that may touch one wall before the list is next made: those within two skins of
+// it. Made again whenever the pair list is rebuilt (a particle moved skin/2) and whenever the wall
+// itself has moved skin/2 or turned, so a wall visits a few hundred particles, not all of them.
+struct WallCandidates {
+  std::vector<int> particles;     // ascending
+  Vec3 point, normal;             // the wall when the list was made
+  std::uint64_t list_build = 0;   // PairList::builds() when it was made; 0: never
+  std::size_t particle_count = 0;
 };
 
 }  // namespace agglo

@@ -1,0 +1,29 @@
+#pragma once
+// The per-pair constants of the contact laws: they depend only on the two particles' radii and
+// masses, so they are worked out once per pair-list build instead of in every step. The damping
+// coefficients would otherwise cost a square root and a branch per pair and step, the capillary
+// constants two square roots and three divisions per bond and step.
+#include <cstdint>
+
+#include "agglo/aligned.hpp"
+#include "agglo/contact_params.hpp"
+#include "agglo/neighbors.hpp"
+#include "agglo/particles.hpp"
+
+namespace agglo {
+
+struct PairCoefficients {
+  AlignedVector<double> gamma_n, gamma_t;  // dashpots of SPEC §2 for the pair's m* (N s/m)
+  AlignedVector<double> bridge_force;      // -kappa R_g: the capillary force in contact (N)
+  AlignedVector<double> decay_prefactor;   // c_lambda / sqrt(r): lambda = this * sqrt(V_b / R_h)
+  AlignedVector<double> harmonic_radius;   // R_h = 2 R_i R_j / (R_i + R_j) (m)
+
+  // Works the constants out for every pair of `pairs`, unless they already belong to its
+  // current build.
+  void update(const ParticleStore& particles, const PairList& pairs, const ContactParams& params);
+
+ private:
+  std::uint64_t list_build_ = 0;  // PairList::builds() they were worked out for; 0: none
+};
+
+}  // namespace agglo
