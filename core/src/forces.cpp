@@ -123,9 +123,8 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
                          const PairCoefficients& coeff, PairState& state, const ContactParams& c,
                          double spring_dt, PairForces& out) {
   const std::size_t np = pairs.size();
-  out.resize(np);
   const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::size_t b = 0; b < blocks; ++b)
     contact_forces_of_block(
         b * kPairBlock, std::min(np, (b + 1) * kPairBlock), pairs.first.data(),
@@ -155,7 +154,7 @@ void add_capillary_forces(const PairCoefficients& coeff, const PairState& state,
   double* __restrict normal = out.normal.data();
   double* __restrict capillary = out.capillary.data();
   const double contact_angle = c.contact_angle;
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::size_t q = 0; q < np; ++q) {
     const double vb = bond_volume[q];
     if (!(vb > 0.0)) continue;
@@ -180,7 +179,7 @@ void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForce
   const double* __restrict tx = f.tx.data();
   const double* __restrict ty = f.ty.data();
   const double* __restrict tz = f.tz.data();
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0;
     for (int e = start[i]; e < start[i + 1]; ++e) {
@@ -307,7 +306,7 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
 
 void add_body_acceleration(ParticleStore& p, Vec3 g) {
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double m = 1.0 / p.inv_mass[i];
     p.fx[i] += m * g.x;

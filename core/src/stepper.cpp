@@ -49,17 +49,35 @@ void Simulation::rebuild_pairs() {
 
 void Simulation::evaluate_pair_forces(PairState& state, double spring_dt) {
   pair_coefficients_.update(particles_, pairs_, params_);
-  compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
-                      pair_forces_);
-  add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
+  pair_forces_.resize(pairs_.size());
+#pragma omp parallel
+  {
+    compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
+                        pair_forces_);
+    add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
+  }
 }
 
-void Simulation::compute_forces(double spring_dt) {
-  evaluate_pair_forces(state_, spring_dt);
-  gather_pair_forces(particles_, pairs_, pair_forces_);
-  update_wall_candidates(particles_, pairs_, walls_, wall_contacts_, wall_candidates_);
-  add_wall_forces(particles_, walls_, wall_contacts_, wall_candidates_, params_, spring_dt);
-  if (norm2(gravity_) > 0.0) add_body_acceleration(particles_, gravity_);
+void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wall_state,
+                                 double spring_dt, bool then_kick) {
+  pair_coefficients_.update(particles_, pairs_, params_);
+  pair_forces_.resize(pairs_.size());
+  update_wall_candidates(particles_, pairs_, walls_, wall_state, wall_candidates_);
+  const bool gravity = norm2(gravity_) > 0.0;
+  // One parallel region for the whole force phase: each phase is a worksharing loop of the team
+  // (forces.hpp), so a step wakes the threads twice, not once per loop.
+#pragma omp parallel
+  {
+    compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
+                        pair_forces_);
+    add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
+    gather_pair_forces(particles_, pairs_, pair_forces_);
+    // A few hundred particles touch the walls: one thread, in wall order.
+#pragma omp single
+    add_wall_forces(particles_, walls_, wall_state, wall_candidates_, params_, spring_dt);
+    if (gravity) add_body_acceleration(particles_, gravity_);
+    if (then_kick) half_kick();
+  }
 }
 
 void Simulation::set_gravity(Vec3 gravity) {
@@ -70,17 +88,14 @@ void Simulation::set_gravity(Vec3 gravity) {
 void Simulation::prime_forces() {
   // The contact state (springs) must not change: evaluate on copies, keep only the forces.
   PairState springs = state_;
-  evaluate_pair_forces(springs, 0.0);
-  gather_pair_forces(particles_, pairs_, pair_forces_);
-  update_wall_candidates(particles_, pairs_, walls_, wall_contacts_, wall_candidates_);
   std::vector<WallContacts> wall_springs = wall_contacts_;
-  add_wall_forces(particles_, walls_, wall_springs, wall_candidates_, params_, 0.0);
+  evaluate_forces(springs, wall_springs, 0.0, false);
   for (std::size_t w = 0; w < wall_contacts_.size(); ++w) {
+    // Particles that left a wall's candidate list had their (zero) state cleared on the copy.
     wall_contacts_[w].force_x = std::move(wall_springs[w].force_x);
     wall_contacts_[w].force_y = std::move(wall_springs[w].force_y);
     wall_contacts_[w].force_z = std::move(wall_springs[w].force_z);
   }
-  if (norm2(gravity_) > 0.0) add_body_acceleration(particles_, gravity_);
 }
 
 void Simulation::refresh_pair_forces() {
@@ -92,7 +107,7 @@ void Simulation::half_kick() {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
     p.vx[i] += a * p.fx[i];
@@ -169,9 +184,10 @@ void Simulation::report_divergence() const {
 
 void Simulation::step() {
   if (kick_and_drift()) rebuild_pairs();
-  compute_forces(dt_);
+  // The second half kick reads the forces only: it runs in the force phase's parallel region,
+  // before the liquid update (which changes bonds, not forces or velocities).
+  evaluate_forces(state_, wall_contacts_, dt_, true);
   if (liquid_) liquid_->after_forces(*this);
-  half_kick();
   ++steps_;
   time_ = static_cast<double>(steps_) * dt_;
 }

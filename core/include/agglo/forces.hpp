@@ -27,7 +27,7 @@ struct PairForces {
 // Evaluates every pair's contact force (spring, dashpots, friction) at the current positions and
 // velocities; the capillary force is left to add_capillary_forces(). The tangential springs advance
 // by v_t * spring_dt (dt in a step; 0 when only priming the forces of a new scene). `coefficients`
-// must be up to date with `pairs` (PairCoefficients::update).
+// must be up to date with `pairs` (PairCoefficients::update) and `out` sized to it.
 void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
                          const PairCoefficients& coefficients, PairState& state,
                          const ContactParams& params, double spring_dt, PairForces& out);

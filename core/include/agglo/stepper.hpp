@@ -99,12 +99,16 @@ class Simulation {
   static std::unique_ptr<Simulation> load(io::BinaryReader& in);
 
  private:
+  // The second half kick, as a worksharing loop of the force phase's team.
   void half_kick();
   // The first half kick and the drift; true when the pair list must be rebuilt.
   bool kick_and_drift();
   [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
-  void compute_forces(double spring_dt);
+  // The particles' and walls' forces with the given springs and wall contact state, then (if
+  // then_kick) the second half kick.
+  void evaluate_forces(PairState& state, std::vector<WallContacts>& wall_state, double spring_dt,
+                       bool then_kick);
   // The per-pair forces (contact and capillary) with the given springs.
   void evaluate_pair_forces(PairState& state, double spring_dt);
 
