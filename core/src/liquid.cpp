@@ -19,31 +19,6 @@ namespace {
 // does not rebuild the list every step.
 constexpr double kRangeMargin = 1.25;
 
-// The pairs sorted by (gap, index). Gaps move little from one step to the next, so an insertion
-// sort of the last order costs about one pass; after a rebuild the pairs are new and sorted anew.
-void sort_by_gap(std::vector<int>& order, const AlignedVector<double>& gap, bool fresh) {
-  const auto less = [&](int a, int b) { return gap[a] < gap[b] || (gap[a] == gap[b] && a < b); };
-  if (fresh) {
-    order.resize(gap.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), less);
-    return;
-  }
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const int item = order[k];
-    std::size_t m = k;
-    while (m > 0 && less(item, order[m - 1])) {
-      order[m] = order[m - 1];
-      --m;
-    }
-    order[m] = item;
-  }
-}
-
-}  // namespace
-
-namespace {
-
 // The fixed point on any ascending sequence of m gaps, gap(k) the k-th (from 0).
 template <class Gap>
 std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double contact_angle) {
@@ -63,7 +38,74 @@ std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double conta
   return lo;
 }
 
+// (gap, pair index) order: the uniform rule's order of the pairs.
+bool before(const double* gap, int a, int b) {
+  return gap[a] < gap[b] || (gap[a] == gap[b] && a < b);
+}
+
 }  // namespace
+
+UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
+                                  double contact_angle, double centre, double width,
+                                  std::vector<int>& window) {
+  const std::size_t m = gaps.size();
+  if (!(total_volume > 0.0) || m == 0) return {};
+  const double* gap = gaps.data();
+  const auto holds = [&](std::size_t n, double nth_gap) {
+    return below_rupture_distance(nth_gap, total_volume / static_cast<double>(n), contact_angle);
+  };
+  for (int widening = 0;; ++widening) {
+    // After a few widenings (a jump of the threshold), the window is every pair.
+    const bool everything = !(width < INFINITY) || widening >= 6;
+    const double lo = everything ? -INFINITY : centre - width;
+    const double hi = everything ? INFINITY : centre + width;
+    // One pass, branch-free but for the few pairs of the window: a third of the gaps on each
+    // side of a test would make every branch a coin toss.
+    std::size_t below = 0, above = 0;
+    double below_largest = -INFINITY, above_first = INFINITY;
+    window.clear();
+    for (std::size_t q = 0; q < m; ++q) {
+      const double g = gap[q];
+      const bool is_below = g < lo, is_above = g > hi;
+      below += is_below;
+      above += is_above;
+      below_largest = std::max(below_largest, is_below ? g : -INFINITY);
+      above_first = std::min(above_first, is_above ? g : INFINITY);
+      if (!is_below && !is_above) window.push_back(static_cast<int>(q));
+    }
+    std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
+    // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
+    // for all the pairs below it and fails for the first above it.
+    const std::size_t inside = window.size();
+    const bool too_high = below > 0 && !holds(below, below_largest);
+    const bool too_low = above > 0 && holds(below + inside + 1, above_first);
+    if (too_high || too_low) {
+      width *= 4.0;
+      continue;
+    }
+    std::size_t lo_n = below, hi_n = below + inside;  // the largest n that holds is in here
+    while (lo_n < hi_n) {
+      const std::size_t mid = lo_n + (hi_n - lo_n + 1) / 2;
+      if (holds(mid, gap[window[mid - below - 1]]))
+        lo_n = mid;
+      else
+        hi_n = mid - 1;
+    }
+    UniformBonds result;
+    result.count = lo_n;
+    if (lo_n > below) {
+      result.last = window[lo_n - below - 1];
+    } else if (below > 0) {
+      // The last of the pairs below the window: the highest index at the largest gap.
+      for (std::size_t q = m; q-- > 0;)
+        if (gap[q] == below_largest) {
+          result.last = static_cast<int>(q);
+          break;
+        }
+    }
+    return result;
+  }
+}
 
 std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_volume,
                                double contact_angle) {
@@ -80,7 +122,7 @@ LiquidBonds::LiquidBonds(LiquidParams params) : params_(params) {
 void LiquidBonds::activate(Simulation& sim) {
   free_.assign(sim.particles().size(), 0.0);
   formed_ = broken_ = 0;
-  order_builds_ = 0;
+  window_width_ = INFINITY;
   update_uniform(sim);
   formed_ = 0;  // the bonds made at activation are the starting set, not "formed"
   audit(sim);
@@ -123,12 +165,13 @@ void LiquidBonds::update_uniform(Simulation& sim) {
   bool widened = false;
   for (;;) {
     const AlignedVector<double>& gap = sim.pair_forces().gap;
-    const bool fresh = order_builds_ != sim.pairs().builds() || order_.size() != gap.size();
-    sort_by_gap(order_, gap, fresh);
-    order_builds_ = sim.pairs().builds();
-    const std::size_t bonds = bond_count(
-        order_.size(), [&](std::size_t k) { return gap[order_[k]]; }, params_.total_volume,
-        params_.contact_angle);
+    // The threshold moves little from one step to the next: only the pairs near the last one
+    // are sorted (the window widens by itself when that is not enough). The selection is exact,
+    // so the window changes the speed, never the bonds.
+    const UniformBonds chosen =
+        select_uniform_bonds(gap, params_.total_volume, params_.contact_angle, window_centre_,
+                             window_width_, window_);
+    const std::size_t bonds = chosen.count;
     const double volume =
         params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
     // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
@@ -146,18 +189,27 @@ void LiquidBonds::update_uniform(Simulation& sim) {
     }
 
     AlignedVector<double>& v = sim.pair_state().bond_volume;
-    const std::size_t m = order_.size();
+    const std::size_t m = v.size();
+    const double last_gap = bonds > 0 ? gap[chosen.last] : -INFINITY;
+    const int last = chosen.last;
     std::uint64_t formed = 0, broken = 0;
 #pragma omp parallel for schedule(static) reduction(+ : formed, broken)
-    for (std::size_t k = 0; k < m; ++k) {
-      const int p = order_[k];
-      const bool bonded = k < bonds;
-      formed += bonded && v[p] == 0.0;
-      broken += !bonded && v[p] > 0.0;
-      v[p] = bonded ? volume : 0.0;
+    for (std::size_t q = 0; q < m; ++q) {
+      // Within the first N pairs in (gap, index) order.
+      const bool bonded =
+          (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<int>(q) <= last));
+      formed += bonded && v[q] == 0.0;
+      broken += !bonded && v[q] > 0.0;
+      v[q] = bonded ? volume : 0.0;
     }
     formed_ += formed;
     broken_ += broken;
+    if (bonds > 0) {
+      window_centre_ = last_gap;
+      window_width_ = 0.02 * rupture_distance(params_.contact_angle, volume);
+    } else {
+      window_width_ = INFINITY;
+    }
     // With no pair close enough the liquid stays on the particles as films.
     const double film = bonds == 0 && !free_.empty()
                             ? params_.total_volume / static_cast<double>(free_.size())

@@ -11,6 +11,7 @@
 // The pair list always covers the longest rupture distance a bond can have: after each update the
 // largest h_max in use is compared with the list's range and the range is widened (and the list
 // rebuilt) before any bond could be missed.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -48,6 +49,18 @@ struct LiquidCounters {
 std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double total_volume,
                                double contact_angle);
 
+// The bonds of the uniform rule: the first `count` pairs in (gap, pair index) order, of which
+// `last` is the last (-1 when count is 0). The gaps near `centre` (within `width`, m; infinite:
+// all of them) are sorted, the others only counted; the window widens until it holds the
+// threshold, so the answer does not depend on centre and width. `window` is scratch space.
+struct UniformBonds {
+  std::size_t count = 0;
+  int last = -1;
+};
+UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
+                                  double contact_angle, double centre, double width,
+                                  std::vector<int>& window);
+
 class LiquidBonds {
  public:
   explicit LiquidBonds(LiquidParams params);
@@ -82,8 +95,10 @@ class LiquidBonds {
 
   LiquidParams params_;
   AlignedVector<double> free_;      // free liquid held on each particle (m^3)
-  std::vector<int> order_;          // pairs sorted by (gap, index), kept nearly sorted
-  std::uint64_t order_builds_ = 0;  // pair-list build the order belongs to
+  // The uniform rule's search window: gaps within width of centre (m) are sorted (infinite:
+  // all); set from the last update's threshold.
+  double window_centre_ = 0, window_width_ = INFINITY;
+  std::vector<int> window_;  // the window's pairs, reused to save an allocation a step
   std::uint64_t formed_ = 0, broken_ = 0;
   double max_audit_error_ = 0;
   std::uint64_t updates_ = 0;
