@@ -3,6 +3,8 @@ file(GLOB AGGLO_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benc
 if(AGGLO_BENCH_SOURCES)
   add_executable(agglo-bench ${AGGLO_BENCH_SOURCES})
   target_link_libraries(agglo-bench PRIVATE agglo_core benchmark::benchmark)
+  target_compile_definitions(agglo-bench
+                             PRIVATE AGGLO_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 endif()
 
 # The Agglo side of bench/compare-lammps: one dry workload prepared as a LAMMPS data file.

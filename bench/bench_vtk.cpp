@@ -6,7 +6,9 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -19,17 +21,19 @@ namespace {
 
 void BM_WriteFrame(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(2)));
-  ParticleStore p =
-      bench::dense_scene(static_cast<int>(state.range(0)), static_cast<double>(state.range(1)));
-  ContactParams c;
-  c.friction = 0.5;
-  c.damping = DampingMode::capped;
-  const double skin = Simulation::default_skin(p);
-  Simulation sim(std::move(p), c, 2e-11, skin);
+  Simulation sim = bench::packed_simulation(static_cast<int>(state.range(0)),
+                                            static_cast<int>(state.range(1)));
   PlanarWall bottom, top;
   bottom.normal = {0, 0, 1};
   top.normal = {0, 0, -1};
-  top.point = {0, 0, 2e-4};
+  // The platens on the scene's lowest and highest surfaces, as agglo-compress places them.
+  double low = INFINITY, high = -INFINITY;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    low = std::min(low, sim.particles().z[i] - sim.particles().radius[i]);
+    high = std::max(high, sim.particles().z[i] + sim.particles().radius[i]);
+  }
+  bottom.point = {0, 0, low};
+  top.point = {0, 0, high};
   sim.add_wall(bottom);
   sim.add_wall(top);
 

@@ -1,49 +1,104 @@
 #pragma once
-// Dense scenes for the benchmarks: spheres on a jittered cubic lattice whose largest neighbours
-// overlap slightly, so most pairs are in contact, as in a packed granule. (A packing made by
-// agglo-pack replaces this once it exists.)
+// The benchmarks' scenes: dense packings made by agglo-pack (data/bench/packing-ratio-R.xyzr,
+// 5000 particles at rest under the quick preset's pressure, size ratios 1 and 5), tiled side by
+// side to reach larger counts and cut to a cube of exactly the count asked for, with seeded random
+// velocities of +-0.05 m/s per component (the workload of bench/compare-lammps). The tiles' seams
+// leave a thin layer of lower density, a few per cent of the pairs at 100 000 particles.
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "agglo/cells.hpp"
-#include "agglo/lattice.hpp"
-#include "agglo/particles.hpp"
+#include "agglo/io/xyzr.hpp"
 #include "agglo/random.hpp"
-#include "agglo/size_distribution.hpp"
+#include "agglo/stepper.hpp"
+
+#ifndef AGGLO_BENCH_DATA_DIR
+#error "AGGLO_BENCH_DATA_DIR must name the folder of the benchmark packings"
+#endif
 
 namespace agglo::bench {
 
-inline ParticleStore dense_scene(int particles, double size_ratio, std::uint64_t seed = 1) {
-  const double d_max = 10e-6, d_min = d_max / size_ratio;
-  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(particles))));
-  const double pitch = 0.99 * d_max;
+inline ParticleStore packed_scene(int particles, int size_ratio, std::uint64_t seed = 1) {
+  const std::string path = fmt::format("{}/packing-ratio-{}.xyzr", AGGLO_BENCH_DATA_DIR, size_ratio);
+  const ParticleStore tile = io::read_xyzr(path, 2600.0);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < tile.size(); ++i) {
+    const double c[3] = {tile.x[i], tile.y[i], tile.z[i]};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a] - tile.radius[i]);
+      hi[a] = std::max(hi[a], c[a] + tile.radius[i]);
+    }
+  }
+  const int copies = static_cast<int>(
+      std::ceil(std::cbrt(static_cast<double>(particles) / static_cast<double>(tile.size()))));
+  // Every copy, then the `particles` nearest the centre of the block in the max-norm: a cube.
+  struct Candidate {
+    double x, y, z, r, distance;
+  };
+  std::vector<Candidate> all;
+  const double edge[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+  const double centre[3] = {lo[0] + 0.5 * copies * edge[0], lo[1] + 0.5 * copies * edge[1],
+                            lo[2] + 0.5 * copies * edge[2]};
+  for (int a = 0; a < copies; ++a)
+    for (int b = 0; b < copies; ++b)
+      for (int c = 0; c < copies; ++c)
+        for (std::size_t i = 0; i < tile.size(); ++i) {
+          const double x = tile.x[i] + a * edge[0], y = tile.y[i] + b * edge[1],
+                       z = tile.z[i] + c * edge[2];
+          const double d = std::max({std::abs(x - centre[0]) / edge[0],
+                                     std::abs(y - centre[1]) / edge[1],
+                                     std::abs(z - centre[2]) / edge[2]});
+          all.push_back({x, y, z, tile.radius[i], d});
+        }
+  if (all.size() < static_cast<std::size_t>(particles))
+    throw std::logic_error("packed_scene: too few particles");
+  std::vector<std::size_t> order(all.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t u, std::size_t v) { return all[u].distance < all[v].distance; });
   Random rng(seed);
   ParticleStore p;
-  p.reserve(particles);
+  p.reserve(static_cast<std::size_t>(particles));
   for (int k = 0; k < particles; ++k) {
-    const int ix = k % side, iy = (k / side) % side, iz = k / (side * side);
-    const double d = diameter_from_uniform(rng.uniform(), d_min, d_max);
-    const double j = 0.02 * d_min;
-    p.add(k,
-          {pitch * ix + j * rng.uniform(-1, 1), pitch * iy + j * rng.uniform(-1, 1),
-           pitch * iz + j * rng.uniform(-1, 1)},
-          0.5 * d, 2600.0);
+    const Candidate& s = all[order[k]];
+    p.add(k, {s.x, s.y, s.z}, s.r, 2600.0);
     p.set_velocity(
         k, {0.05 * rng.uniform(-1, 1), 0.05 * rng.uniform(-1, 1), 0.05 * rng.uniform(-1, 1)});
   }
-  p.permute(cell_order(p, d_max));
+  p.permute(cell_order(p, 2.0 * p.max_radius()));
   return p;
 }
 
-// A dense ball of equal spheres on an fcc lattice, nearest neighbours just touching: a stand-in
-// for a granule of about `particles` spheres of 10 µm.
-inline ParticleStore fcc_granule(int particles) {
-  const double radius = 5e-6, overlap = 0.0005;
-  const double a = 2.0 * radius * (1.0 - overlap) * std::sqrt(2.0);
-  // Four spheres a cube of edge a: the ball's radius for the requested count.
-  const double ball = std::cbrt(3.0 * particles * a * a * a / 4.0 / (4.0 * 3.14159265358979));
-  ParticleStore p = fcc_ball(ball, radius, overlap, 2600.0);
-  p.permute(cell_order(p, 2 * radius));
-  return p;
+// The contact law of the benchmarks: Table 1's stiffnesses, friction 0.5, capped damping.
+inline ContactParams bench_contact() {
+  ContactParams c;
+  c.friction = 0.5;
+  c.damping = DampingMode::capped;
+  return c;
+}
+
+// A simulation of the scene at a time step the stability rule accepts for both size ratios.
+inline Simulation packed_simulation(int particles, int size_ratio) {
+  ParticleStore p = packed_scene(particles, size_ratio);
+  const double skin = Simulation::default_skin(p);
+  return Simulation(std::move(p), bench_contact(), 2e-11, skin);
+}
+
+// The same scene wet: the uniform rule of SPEC §3 with Table 1's liquid (V_L = 0.018 of the
+// solid volume), updated every step.
+inline Simulation wet_simulation(int particles, int size_ratio, LiquidMode mode) {
+  Simulation sim = packed_simulation(particles, size_ratio);
+  LiquidParams lp;
+  lp.mode = mode;
+  lp.total_volume = liquid_volume(sim.particles(), 0.018);
+  sim.activate_liquid(lp);
+  return sim;
 }
 
 }  // namespace agglo::bench
