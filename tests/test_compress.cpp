@@ -2,12 +2,16 @@
 // platen and Love-Weber stresses against each other, peak detection on synthetic curves, and
 // checkpoints that resume bitwise and refuse damage.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "agglo/compression.hpp"
 #include "agglo/errors.hpp"
@@ -211,6 +215,35 @@ TEST(AtomicFile, AWriteThatFailsHalfwayLeavesThePreviousFileAndNoTemporary) {
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir))
     ++files;
   EXPECT_EQ(files, 1u) << "the temporary file is removed";
+}
+
+// Temporaries of writers that died are removed; those of live processes and other files stay.
+TEST(AtomicFile, AbandonedTemporariesOfDeadWritersAreRemoved) {
+  const std::string dir = ::testing::TempDir() + "agglo_abandoned_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/vtk");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ::waitpid(child, nullptr, 0);  // now a pid no process has
+  const std::string dead = std::to_string(child), live = std::to_string(::getppid());
+  const std::vector<std::string> removed = {"series.csv.tmp." + dead,
+                                            "vtk/particles_000001.vtp.tmp." + dead,
+                                            "vtk/frame.tmp." + dead + ".png"};
+  const std::vector<std::string> kept = {"series.csv", "state.ckpt.tmp." + live,
+                                         "summary.json.tmp." + std::to_string(::getpid()),
+                                         "notes.tmp.txt", "x.tmp." + dead + "z"};
+  for (const auto& name : removed)
+    std::ofstream(dir + "/" + name) << "half";
+  for (const auto& name : kept)
+    std::ofstream(dir + "/" + name) << "whole";
+  EXPECT_EQ(io::remove_abandoned_temporaries(dir), removed.size());
+  for (const auto& name : removed)
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
+  for (const auto& name : kept)
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + name)) << name;
+  EXPECT_EQ(io::remove_abandoned_temporaries(dir + "/missing"), 0u);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -253,6 +253,10 @@ TEST_F(CrashSafety, KilledAtRandomMomentsAlwaysResumesToTheSameBits) {
         finished = true;
       }
     }
+    // The resumed run cleared the temporaries its killed predecessors left.
+    for (const auto& entry : fs::recursive_directory_iterator(out))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos)
+          << entry.path() << " left behind";
     EXPECT_EQ(read_all(whole + "/final.xyzr"), read_all(out + "/final.xyzr")) << out;
     EXPECT_EQ(read_all(whole + "/series.csv"), read_all(out + "/series.csv")) << out;
     for (const char* pvd : {"particles.pvd", "contacts.pvd", "platens.pvd"})

@@ -1,5 +1,6 @@
 #include "agglo/io/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -7,6 +8,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <vector>
+#include <cstdlib>
 
 #include <fmt/format.h>
 
@@ -42,6 +45,31 @@ void write_file_atomically(const std::string& path,
     std::remove(temporary.c_str());
     throw RunError(fmt::format("cannot rename {} to {}: {}", temporary, path, std::strerror(err)));
   }
+}
+
+std::size_t remove_abandoned_temporaries(const std::string& dir) {
+  std::error_code error;
+  if (!std::filesystem::is_directory(dir, error)) return 0;
+  std::vector<std::filesystem::path> abandoned;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir, error)) {
+    if (!entry.is_regular_file(error)) continue;
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos) continue;
+    // The writer's pid follows ".tmp." (a picture's temporary adds ".png").
+    std::size_t digits = at + 5, end = digits;
+    while (end < name.size() && name[end] >= '0' && name[end] <= '9')
+      ++end;
+    if (end == digits || (end != name.size() && name.substr(end) != ".png")) continue;
+    const long pid = std::strtol(name.substr(digits, end - digits).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running
+    abandoned.push_back(entry.path());
+  }
+  std::size_t removed = 0;
+  for (const auto& path : abandoned)
+    removed += std::filesystem::remove(path, error) ? 1 : 0;
+  return removed;
 }
 
 }  // namespace agglo::io

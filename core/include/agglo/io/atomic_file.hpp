@@ -11,4 +11,9 @@ namespace agglo::io {
 // case the target is left as it was.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
 
+// Removes, under `dir` (recursively), the temporary files that writers killed mid-write left
+// behind: names with ".tmp.<pid>" whose process no longer runs (a live writer's are kept).
+// Returns how many it removed.
+std::size_t remove_abandoned_temporaries(const std::string& dir);
+
 }  // namespace agglo::io
