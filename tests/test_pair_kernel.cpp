@@ -1,0 +1,164 @@
+// The branch-free pair kernel (forces.cpp: a vectorised loop of selects, run as its AVX2 clone
+// where the processor has AVX2) against the contact laws of contact_law.hpp written the plain,
+// branchy way, pair by pair: every output must be the same to the bit, for pairs apart and in
+// contact, sticking and sliding, with and without a carried spring, dry and wet.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+
+#include "agglo/contact_law.hpp"
+#include "agglo/forces.hpp"
+#include "agglo/pair_coefficients.hpp"
+#include "agglo/random.hpp"
+#include "scenes.hpp"
+
+namespace agglo {
+namespace {
+
+struct Reference {
+  Vec3 force, n, torque_lever, spring;
+  double normal = 0, capillary = 0, gap = 0;
+  bool sliding = false;
+};
+
+// The pair law as the kernel used to compute it, before it became branch-free: the order of
+// operations is SPEC §2's, so a kernel that changes a rounding fails here.
+Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c, Vec3 spring,
+                    double bond_volume, double spring_dt) {
+  Reference r;
+  const double ri = p.radius[i], rj = p.radius[j];
+  const Vec3 d = p.position(j) - p.position(i);
+  const double dist = norm(d);
+  const Vec3 n = (1.0 / dist) * d;
+  const double h = dist - ri - rj;
+  r.n = n;
+  r.gap = h;
+  const double fc = bond_volume > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, bond_volume,
+                                                                c.contact_angle, c.lambda_prefactor)
+                                      : 0.0;
+  r.capillary = fc;
+  if (!(h < 0.0)) {
+    r.normal = 0.0 + fc;
+    r.force = {r.normal * n.x + 0.0, r.normal * n.y + 0.0, r.normal * n.z + 0.0};
+    return r;
+  }
+  const Vec3 vc = p.velocity(j) - p.velocity(i) -
+                  cross(rj * p.angular_velocity(j) + ri * p.angular_velocity(i), n);
+  const double vn = dot(vc, n);
+  const Vec3 vt = vc - vn * n;
+  const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+  const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
+  const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
+  const double fe = normal_elastic(c.k_n, h), fd = normal_damping(gn, vn, h);
+  const Vec3 trial = spring_onto_tangent_plane(spring, n) + spring_dt * vt;
+  const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
+  r.spring = t.spring;
+  r.sliding = t.sliding;
+  // The contact part first, then the bridge's pull along n (add_capillary_forces).
+  const Vec3 contact = (fe + fd) * n + t.force;
+  r.normal = fe + fd;
+  r.force = contact;
+  if (bond_volume > 0.0) {
+    r.normal += fc;
+    r.force = {contact.x + fc * n.x, contact.y + fc * n.y, contact.z + fc * n.z};
+  }
+  r.torque_lever = cross(n, t.force);
+  return r;
+}
+
+class PairKernel : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
+  const bool wet = GetParam();
+  // Polydisperse, overlapping, spinning: about half the listed pairs touch.
+  ParticleStore p = test::jittered_cluster(9, 4.6e-6, 5e-6, 0.05, 0.3, 11);
+  ContactParams c;
+  c.friction = 0.4;
+  c.damping = DampingMode::capped;
+  c.damping_ratio = 0.7;
+  PairList pairs;
+  pairs.build(p, 1e-6, 0.2 * p.min_radius());
+  PairCoefficients coefficients;
+  coefficients.update(p, pairs, c);
+  PairState state;
+  state.reset(pairs.size());
+  Random rng(5);
+  std::size_t touching = 0, sliding = 0, degenerate = 0, bonded = 0;
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const double kind = rng.uniform();
+    const Vec3 n = p.position(pairs.second[q]) - p.position(pairs.first[q]);
+    if (kind < 0.25) {
+      // No spring yet.
+    } else if (kind < 0.35) {
+      // A spring along n: it has no part in the tangent plane (the degenerate case).
+      const Vec3 s = (1e-9 / norm(n)) * n;
+      state.spring_x[q] = s.x, state.spring_y[q] = s.y, state.spring_z[q] = s.z;
+      ++degenerate;
+    } else {
+      // Small (sticks) to large (slides).
+      const double size = kind < 0.7 ? 1e-10 : 1e-7;
+      state.spring_x[q] = size * rng.uniform(-1, 1);
+      state.spring_y[q] = size * rng.uniform(-1, 1);
+      state.spring_z[q] = size * rng.uniform(-1, 1);
+    }
+    if (wet && rng.uniform() < 0.7) {
+      state.bond_volume[q] = 1e-19 * (0.5 + rng.uniform());
+      ++bonded;
+    }
+  }
+  const PairState before = state;
+  const double dt = 1e-9;
+  PairForces out;
+  out.resize(pairs.size());
+  compute_pair_forces(p, pairs, coefficients, state, c, dt, out);
+  add_capillary_forces(coefficients, state, c, out);
+
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const Reference r =
+        reference(p, pairs.first[q], pairs.second[q], c,
+                  {before.spring_x[q], before.spring_y[q], before.spring_z[q]},
+                  before.bond_volume[q], dt);
+    const bool contact = r.gap < 0.0;
+    touching += contact;
+    sliding += r.sliding;
+    SCOPED_TRACE(::testing::Message() << "pair " << q << (contact ? " in contact" : " apart"));
+    EXPECT_EQ(out.gap[q], r.gap);
+    EXPECT_EQ(out.nx[q], r.n.x);
+    EXPECT_EQ(out.ny[q], r.n.y);
+    EXPECT_EQ(out.nz[q], r.n.z);
+    EXPECT_EQ(out.fx[q], r.force.x);
+    EXPECT_EQ(out.fy[q], r.force.y);
+    EXPECT_EQ(out.fz[q], r.force.z);
+    EXPECT_EQ(out.tx[q], r.torque_lever.x);
+    EXPECT_EQ(out.ty[q], r.torque_lever.y);
+    EXPECT_EQ(out.tz[q], r.torque_lever.z);
+    EXPECT_EQ(out.normal[q], r.normal);
+    EXPECT_EQ(out.capillary[q], r.capillary);
+    EXPECT_EQ(out.sliding[q] != 0, r.sliding);
+    EXPECT_EQ(state.spring_x[q], r.spring.x);
+    EXPECT_EQ(state.spring_y[q], r.spring.y);
+    EXPECT_EQ(state.spring_z[q], r.spring.z);
+    // Zeros keep their sign too (a -0 would change sums downstream).
+    EXPECT_EQ(std::signbit(out.fx[q]), std::signbit(r.force.x));
+    EXPECT_EQ(std::signbit(out.normal[q]), std::signbit(r.normal));
+    if (::testing::Test::HasFailure()) break;
+  }
+  std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, " << degenerate << " degenerate springs, " << bonded << " bonds\n";
+  // The scene covers every branch of the law.
+  EXPECT_GT(touching, pairs.size() / 5);
+  EXPECT_LT(touching, pairs.size());
+  EXPECT_GT(sliding, 10u);
+  EXPECT_GT(touching - sliding, 10u);
+  EXPECT_GT(degenerate, 10u);
+  if (wet) {
+    EXPECT_GT(bonded, pairs.size() / 2);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "wet" : "dry"; });
+
+}  // namespace
+}  // namespace agglo
