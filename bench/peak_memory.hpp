@@ -1,7 +1,10 @@
 #pragma once
 // Peak resident memory of one benchmark case: the kernel's high-water mark (VmHWM) is reset
 // before the scene is built (writing 5 to /proc/self/clear_refs) and read after the timed loop, so
-// each case reports its own peak, not the process's. Linux only; 0 where it cannot be read.
+// each case reports its own peak, not the process's (memory freed by earlier cases is handed back
+// to the system first). Linux and glibc only; 0 where it cannot be read.
+#include <malloc.h>
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -24,6 +27,8 @@ inline double status_kib(const std::string& field) {
 class PeakMemory {
  public:
   PeakMemory() {
+    // Memory the earlier cases freed goes back to the system first: reused, it would not count.
+    ::malloc_trim(0);
     std::ofstream("/proc/self/clear_refs") << "5";
     start_kib_ = status_kib("VmRSS");
   }
