@@ -56,7 +56,7 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
   r.spring = t.spring;
   r.sliding = t.sliding;
-  // The contact part first, then the bridge's pull along n (add_capillary_forces).
+  // The contact part first, then the bridge's pull along n (capillary_forces_of_block in forces.cpp).
   const Vec3 contact = (fe + fd) * n + t.force;
   r.normal = fe + fd;
   r.force = contact;
@@ -113,7 +113,6 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   PairForces out;
   out.resize(pairs.size());
   compute_pair_forces(p, pairs, coefficients, state, c, dt, out);
-  add_capillary_forces(coefficients, state, c, out);
 
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     const Reference r =

@@ -97,7 +97,7 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(s
     spring_y[q] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
     spring_z[q] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
 
-    // The liquid bridge's pull, f_c, is added by add_capillary_forces().
+    // The liquid bridge's pull, f_c, is added by capillary_forces_of_block().
     const double fn = fe + fd;
     const Vec3 f = fn * n + ft;
     const Vec3 nxft = cross(n, ft);
@@ -117,29 +117,11 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(s
   }
 }
 
-}  // namespace
-
-void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
-                         const PairCoefficients& coeff, PairState& state, const ContactParams& c,
-                         double spring_dt, PairForces& out) {
-  const std::size_t np = pairs.size();
-  const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
-#pragma omp for schedule(static)
-  for (std::size_t b = 0; b < blocks; ++b)
-    contact_forces_of_block(
-        b * kPairBlock, std::min(np, (b + 1) * kPairBlock), pairs.first.data(),
-        pairs.second.data(), p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(),
-        p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
-        coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(), state.spring_y.data(),
-        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
-        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
-        out.normal.data(), out.capillary.data(), out.gap.data(), out.sliding.data(), c.k_n, c.k_t,
-        c.friction, spring_dt);
-}
-
-void add_capillary_forces(const PairCoefficients& coeff, const PairState& state,
-                          const ContactParams& c, PairForces& out) {
-  const std::size_t np = state.size();
+// Adds each liquid bond's capillary force (SPEC §2, eq. 2-4) of pairs [begin, end) to the forces
+// contact_forces_of_block() left, at the gaps it found. Scalar: exp has no vector form that
+// gives the bits of the scalar one.
+void capillary_forces_of_block(std::size_t begin, std::size_t end, const PairCoefficients& coeff,
+                               const PairState& state, double contact_angle, PairForces& out) {
   const double* __restrict bond_volume = state.bond_volume.data();
   const double* __restrict bridge_force = coeff.bridge_force.data();
   const double* __restrict decay_prefactor = coeff.decay_prefactor.data();
@@ -153,9 +135,7 @@ void add_capillary_forces(const PairCoefficients& coeff, const PairState& state,
   double* __restrict fz = out.fz.data();
   double* __restrict normal = out.normal.data();
   double* __restrict capillary = out.capillary.data();
-  const double contact_angle = c.contact_angle;
-#pragma omp for schedule(static)
-  for (std::size_t q = 0; q < np; ++q) {
+  for (std::size_t q = begin; q < end; ++q) {
     const double vb = bond_volume[q];
     if (!(vb > 0.0)) continue;
     const BridgeConstants b{bridge_force[q], decay_prefactor[q], harmonic_radius[q]};
@@ -165,6 +145,29 @@ void add_capillary_forces(const PairCoefficients& coeff, const PairState& state,
     fx[q] += fc * nx[q];
     fy[q] += fc * ny[q];
     fz[q] += fc * nz[q];
+  }
+}
+
+}  // namespace
+
+void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
+                         const PairCoefficients& coeff, PairState& state, const ContactParams& c,
+                         double spring_dt, PairForces& out) {
+  const std::size_t np = pairs.size();
+  const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
+#pragma omp for schedule(static)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
+    contact_forces_of_block(
+        begin, end, pairs.first.data(),
+        pairs.second.data(), p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(),
+        p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
+        coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(), state.spring_y.data(),
+        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
+        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        out.normal.data(), out.capillary.data(), out.gap.data(), out.sliding.data(), c.k_n, c.k_t,
+        c.friction, spring_dt);
+    capillary_forces_of_block(begin, end, coeff, state, c.contact_angle, out);
   }
 }
 

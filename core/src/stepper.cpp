@@ -54,7 +54,6 @@ void Simulation::evaluate_pair_forces(PairState& state, double spring_dt) {
   {
     compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
                         pair_forces_);
-    add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
   }
 }
 
@@ -70,7 +69,6 @@ void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wa
   {
     compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
                         pair_forces_);
-    add_capillary_forces(pair_coefficients_, state, params_, pair_forces_);
     gather_pair_forces(particles_, pairs_, pair_forces_);
     // A few hundred particles touch the walls: one thread, in wall order.
 #pragma omp single

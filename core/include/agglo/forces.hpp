@@ -24,18 +24,14 @@ struct PairForces {
   void resize(std::size_t pairs);
 };
 
-// Evaluates every pair's contact force (spring, dashpots, friction) at the current positions and
-// velocities; the capillary force is left to add_capillary_forces(). The tangential springs advance
-// by v_t * spring_dt (dt in a step; 0 when only priming the forces of a new scene). `coefficients`
-// must be up to date with `pairs` (PairCoefficients::update) and `out` sized to it.
+// Evaluates every pair's force at the current positions and velocities: the contact force
+// (spring, dashpots, friction) of SPEC §2, then the capillary force of each liquid bond (eq. 2-4)
+// at the gap just found. The tangential springs advance by v_t * spring_dt (dt in a step; 0 when
+// only priming the forces of a new scene). `coefficients` must be up to date with `pairs`
+// (PairCoefficients::update) and `out` sized to it.
 void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
                          const PairCoefficients& coefficients, PairState& state,
                          const ContactParams& params, double spring_dt, PairForces& out);
-
-// Adds each liquid bond's capillary force (SPEC §2, eq. 2-4) to the pair forces that
-// compute_pair_forces() left, at the gaps it found.
-void add_capillary_forces(const PairCoefficients& coefficients, const PairState& state,
-                          const ContactParams& params, PairForces& out);
 
 // Sets every particle's force and torque to the sum of its pairs', in ascending pair order.
 void gather_pair_forces(ParticleStore& particles, const PairList& pairs, const PairForces& forces);
