@@ -48,6 +48,47 @@ TEST(UniformFixedPoint, MatchesBruteForceOnRandomGaps) {
   }
 }
 
+// The windowed selection of the uniform rule (only the gaps near a guessed threshold are sorted)
+// against a full sort of (gap, index): the same count and the same last pair, whatever the window:
+// right, too low, too high, too narrow, empty, infinite; with many ties among the gaps.
+TEST(UniformFixedPoint, WindowedSelectionEqualsAFullSortForAnyWindow) {
+  std::mt19937_64 rng(9);
+  const double total = 1e-15;
+  std::vector<int> scratch;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int m = static_cast<int>(rng() % 400);
+    std::uniform_real_distribution<double> gap(-2e-7, 4e-6);
+    AlignedVector<double> gaps(m);
+    for (double& g : gaps)
+      g = trial % 3 == 0 ? 1e-7 * static_cast<double>(rng() % 20) - 1e-7 : gap(rng);
+    std::vector<int> order(m);
+    for (int q = 0; q < m; ++q)
+      order[q] = q;
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return gaps[a] < gaps[b] || (gaps[a] == gaps[b] && a < b);
+    });
+    std::vector<double> sorted;
+    for (int q : order)
+      sorted.push_back(gaps[q]);
+    for (double theta : {0.0, 0.4}) {
+      const std::size_t n = brute_force_bond_count(sorted, total, theta);
+      const int last = n == 0 ? -1 : order[n - 1];
+      const double threshold = n == 0 ? 0.0 : sorted[n - 1];
+      for (const auto& [centre, width] :
+           std::vector<std::pair<double, double>>{{threshold, 1e-8},
+                                                  {threshold, 0.0},
+                                                  {threshold - 2e-6, 1e-7},
+                                                  {threshold + 2e-6, 1e-7},
+                                                  {1.0, 1e-9},
+                                                  {0.0, INFINITY}}) {
+        const UniformBonds got = select_uniform_bonds(gaps, total, theta, centre, width, scratch);
+        ASSERT_EQ(got.count, n) << "trial " << trial << " centre " << centre << " width " << width;
+        ASSERT_EQ(got.last, last) << "trial " << trial << " centre " << centre << " width " << width;
+      }
+    }
+  }
+}
+
 TEST(UniformFixedPoint, EdgeCases) {
   EXPECT_EQ(uniform_bond_count({}, 1e-15, 0.0), 0u) << "no candidates";
   EXPECT_EQ(uniform_bond_count({1e-3}, 1e-15, 0.0), 0u) << "one pair, too far";

@@ -59,26 +59,25 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const bool everything = !(width < INFINITY) || widening >= 6;
     const double lo = everything ? -INFINITY : centre - width;
     const double hi = everything ? INFINITY : centre + width;
-    // One pass, branch-free but for the few pairs of the window: a third of the gaps on each
-    // side of a test would make every branch a coin toss.
+    // One pass that only counts, branch-free but for the few pairs of the window: a third of
+    // the gaps on each side of a test would make every branch a coin toss.
     std::size_t below = 0, above = 0;
-    double below_largest = -INFINITY, above_first = INFINITY;
     window.clear();
     for (std::size_t q = 0; q < m; ++q) {
       const double g = gap[q];
       const bool is_below = g < lo, is_above = g > hi;
       below += is_below;
       above += is_above;
-      below_largest = std::max(below_largest, is_below ? g : -INFINITY);
-      above_first = std::min(above_first, is_above ? g : INFINITY);
-      if (!is_below && !is_above) window.push_back(static_cast<int>(q));
+      if (!(is_below | is_above)) window.push_back(static_cast<int>(q));
     }
     std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
-    // for all the pairs below it and fails for the first above it.
+    // for all the pairs below it and fails for the first above it. The rule holds the more
+    // easily the smaller the gap, so the window's edges decide both: below every gap is < lo,
+    // above every gap is > hi. When an edge cannot decide, the window widens.
     const std::size_t inside = window.size();
-    const bool too_high = below > 0 && !holds(below, below_largest);
-    const bool too_low = above > 0 && holds(below + inside + 1, above_first);
+    const bool too_high = below > 0 && !holds(below, lo);
+    const bool too_low = above > 0 && holds(below + inside + 1, hi);
     if (too_high || too_low) {
       width *= 4.0;
       continue;
@@ -96,11 +95,12 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     if (lo_n > below) {
       result.last = window[lo_n - below - 1];
     } else if (below > 0) {
-      // The last of the pairs below the window: the highest index at the largest gap.
-      for (std::size_t q = m; q-- > 0;)
-        if (gap[q] == below_largest) {
+      // The last of the pairs below the window: the highest index at their largest gap.
+      double largest = -INFINITY;
+      for (std::size_t q = 0; q < m; ++q)
+        if (gap[q] < lo && gap[q] >= largest) {
+          largest = gap[q];
           result.last = static_cast<int>(q);
-          break;
         }
     }
     return result;
@@ -198,8 +198,8 @@ void LiquidBonds::update_uniform(Simulation& sim) {
       // Within the first N pairs in (gap, index) order.
       const bool bonded =
           (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<int>(q) <= last));
-      formed += bonded && v[q] == 0.0;
-      broken += !bonded && v[q] > 0.0;
+      formed += bonded & (v[q] == 0.0);
+      broken += !bonded & (v[q] > 0.0);
       v[q] = bonded ? volume : 0.0;
     }
     formed_ += formed;
