@@ -59,8 +59,7 @@ void BM_ForcePhase(benchmark::State& state) {
 void BM_WetForcePhase(benchmark::State& state) {
   use_threads(state);
   const bench::PeakMemory memory;
-  Simulation sim =
-      bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
+  Simulation sim = bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
   for (auto _ : state) {
     sim.prime_forces();
     benchmark::DoNotOptimize(sim.particles().fx.data());
@@ -96,8 +95,7 @@ void BM_FullStep(benchmark::State& state) {
 void BM_WetStep(benchmark::State& state) {
   use_threads(state);
   const bench::PeakMemory memory;
-  Simulation sim =
-      bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
+  Simulation sim = bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
   for (auto _ : state)
     sim.step();
   report(state, sim, memory);
@@ -106,8 +104,7 @@ void BM_WetStep(benchmark::State& state) {
 void BM_LiquidUpdateUniform(benchmark::State& state) {
   use_threads(state);
   const bench::PeakMemory memory;
-  Simulation sim =
-      bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
+  Simulation sim = bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
   for (auto _ : state)
     sim.liquid()->after_forces(sim);
   report(state, sim, memory);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <string>
 
+#include "agglo/box.hpp"
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/stepper.hpp"
 #include "scenes.hpp"
@@ -21,19 +22,15 @@ namespace {
 
 void BM_WriteFrame(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(2)));
-  Simulation sim = bench::packed_simulation(static_cast<int>(state.range(0)),
-                                            static_cast<int>(state.range(1)));
+  Simulation sim =
+      bench::packed_simulation(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   PlanarWall bottom, top;
   bottom.normal = {0, 0, 1};
   top.normal = {0, 0, -1};
   // The platens on the scene's lowest and highest surfaces, as agglo-compress places them.
-  double low = INFINITY, high = -INFINITY;
-  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
-    low = std::min(low, sim.particles().z[i] - sim.particles().radius[i]);
-    high = std::max(high, sim.particles().z[i] + sim.particles().radius[i]);
-  }
-  bottom.point = {0, 0, low};
-  top.point = {0, 0, high};
+  const Box extent = bounding_box(sim.particles());
+  bottom.point = {0, 0, extent.lo.z};
+  top.point = {0, 0, extent.hi.z};
   sim.add_wall(bottom);
   sim.add_wall(top);
 

@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "agglo/box.hpp"
 #include "agglo/cells.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/random.hpp"
@@ -25,16 +26,12 @@
 namespace agglo::bench {
 
 inline ParticleStore packed_scene(int particles, int size_ratio, std::uint64_t seed = 1) {
-  const std::string path = fmt::format("{}/packing-ratio-{}.xyzr", AGGLO_BENCH_DATA_DIR, size_ratio);
+  const std::string path =
+      fmt::format("{}/packing-ratio-{}.xyzr", AGGLO_BENCH_DATA_DIR, size_ratio);
   const ParticleStore tile = io::read_xyzr(path, 2600.0);
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i < tile.size(); ++i) {
-    const double c[3] = {tile.x[i], tile.y[i], tile.z[i]};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], c[a] - tile.radius[i]);
-      hi[a] = std::max(hi[a], c[a] + tile.radius[i]);
-    }
-  }
+  const Box extent = bounding_box(tile);
+  const double lo[3] = {extent.lo.x, extent.lo.y, extent.lo.z};
+  const double edge[3] = {extent.size().x, extent.size().y, extent.size().z};
   const int copies = static_cast<int>(
       std::ceil(std::cbrt(static_cast<double>(particles) / static_cast<double>(tile.size()))));
   // Every copy, then the `particles` nearest the centre of the block in the max-norm: a cube.
@@ -42,7 +39,6 @@ inline ParticleStore packed_scene(int particles, int size_ratio, std::uint64_t s
     double x, y, z, r, distance;
   };
   std::vector<Candidate> all;
-  const double edge[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   const double centre[3] = {lo[0] + 0.5 * copies * edge[0], lo[1] + 0.5 * copies * edge[1],
                             lo[2] + 0.5 * copies * edge[2]};
   for (int a = 0; a < copies; ++a)
@@ -51,9 +47,9 @@ inline ParticleStore packed_scene(int particles, int size_ratio, std::uint64_t s
         for (std::size_t i = 0; i < tile.size(); ++i) {
           const double x = tile.x[i] + a * edge[0], y = tile.y[i] + b * edge[1],
                        z = tile.z[i] + c * edge[2];
-          const double d = std::max({std::abs(x - centre[0]) / edge[0],
-                                     std::abs(y - centre[1]) / edge[1],
-                                     std::abs(z - centre[2]) / edge[2]});
+          const double d =
+              std::max({std::abs(x - centre[0]) / edge[0], std::abs(y - centre[1]) / edge[1],
+                        std::abs(z - centre[2]) / edge[2]});
           all.push_back({x, y, z, tile.radius[i], d});
         }
   if (all.size() < static_cast<std::size_t>(particles))

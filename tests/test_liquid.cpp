@@ -64,9 +64,8 @@ TEST(UniformFixedPoint, WindowedSelectionEqualsAFullSortForAnyWindow) {
     std::vector<int> order(m);
     for (int q = 0; q < m; ++q)
       order[q] = q;
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return gaps[a] < gaps[b] || (gaps[a] == gaps[b] && a < b);
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return gaps[a] < gaps[b] || (gaps[a] == gaps[b] && a < b); });
     std::vector<double> sorted;
     for (int q : order)
       sorted.push_back(gaps[q]);
@@ -83,7 +82,8 @@ TEST(UniformFixedPoint, WindowedSelectionEqualsAFullSortForAnyWindow) {
                                                   {0.0, INFINITY}}) {
         const UniformBonds got = select_uniform_bonds(gaps, total, theta, centre, width, scratch);
         ASSERT_EQ(got.count, n) << "trial " << trial << " centre " << centre << " width " << width;
-        ASSERT_EQ(got.last, last) << "trial " << trial << " centre " << centre << " width " << width;
+        ASSERT_EQ(got.last, last) << "trial " << trial << " centre " << centre << " width "
+                                  << width;
       }
     }
   }

@@ -56,7 +56,8 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
   r.spring = t.spring;
   r.sliding = t.sliding;
-  // The contact part first, then the bridge's pull along n (capillary_forces_of_block in forces.cpp).
+  // The contact part first, then the bridge's pull along n (capillary_forces_of_block in
+  // forces.cpp).
   const Vec3 contact = (fe + fd) * n + t.force;
   r.normal = fe + fd;
   r.force = contact;
@@ -115,10 +116,9 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   compute_pair_forces(p, pairs, coefficients, state, c, dt, out);
 
   for (std::size_t q = 0; q < pairs.size(); ++q) {
-    const Reference r =
-        reference(p, pairs.first[q], pairs.second[q], c,
-                  {before.spring_x[q], before.spring_y[q], before.spring_z[q]},
-                  before.bond_volume[q], dt);
+    const Reference r = reference(p, pairs.first[q], pairs.second[q], c,
+                                  {before.spring_x[q], before.spring_y[q], before.spring_z[q]},
+                                  before.bond_volume[q], dt);
     const bool contact = r.gap < 0.0;
     touching += contact;
     sliding += r.sliding;
@@ -144,7 +144,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     EXPECT_EQ(std::signbit(out.normal[q]), std::signbit(r.normal));
     if (::testing::Test::HasFailure()) break;
   }
-  std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, " << degenerate << " degenerate springs, " << bonded << " bonds\n";
+  std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, "
+            << degenerate << " degenerate springs, " << bonded << " bonds\n";
   // The scene covers every branch of the law.
   EXPECT_GT(touching, pairs.size() / 5);
   EXPECT_LT(touching, pairs.size());

@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out + "/checkpoint");
     // A run killed while writing left its temporary file; the file it was writing is whole.
     if (const std::size_t stale = io::remove_abandoned_temporaries(out); stale > 0 && !common.quiet)
-      fmt::print("agglo-compress: removed {} temporary file{} of an interrupted run in {}\n",
-                 stale, stale == 1 ? "" : "s", out);
+      fmt::print("agglo-compress: removed {} temporary file{} of an interrupted run in {}\n", stale,
+                 stale == 1 ? "" : "s", out);
     write_json(out + "/run.json", run_json(*test, threads));
 
     std::signal(SIGINT, on_signal);

@@ -34,21 +34,18 @@ namespace {
 // and not vectorise. The loop needs gathers (x[i], x[j]), which x86-64's baseline lacks: an AVX2
 // clone is built beside the baseline one and the loader picks the one the processor runs. Both
 // give the same bits (no FMA contraction: -ffp-contract=off).
-__attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(std::size_t begin, std::size_t end, const int* __restrict first,
-                             const int* __restrict second, const double* __restrict x,
-                             const double* __restrict y, const double* __restrict z,
-                             const double* __restrict vx, const double* __restrict vy,
-                             const double* __restrict vz, const double* __restrict wx,
-                             const double* __restrict wy, const double* __restrict wz,
-                             const double* __restrict radius, const double* __restrict gamma_n,
-                             const double* __restrict gamma_t, double* __restrict spring_x,
-                             double* __restrict spring_y, double* __restrict spring_z,
-                             double* __restrict fx, double* __restrict fy, double* __restrict fz,
-                             double* __restrict nx, double* __restrict ny, double* __restrict nz,
-                             double* __restrict tx, double* __restrict ty, double* __restrict tz,
-                             double* __restrict normal, double* __restrict capillary,
-                             double* __restrict gap, std::uint8_t* __restrict sliding, double k_n,
-                             double k_t, double friction, double spring_dt) {
+__attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(
+    std::size_t begin, std::size_t end, const int* __restrict first, const int* __restrict second,
+    const double* __restrict x, const double* __restrict y, const double* __restrict z,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
+    const double* __restrict radius, const double* __restrict gamma_n,
+    const double* __restrict gamma_t, double* __restrict spring_x, double* __restrict spring_y,
+    double* __restrict spring_z, double* __restrict fx, double* __restrict fy,
+    double* __restrict fz, double* __restrict nx, double* __restrict ny, double* __restrict nz,
+    double* __restrict tx, double* __restrict ty, double* __restrict tz, double* __restrict normal,
+    double* __restrict capillary, double* __restrict gap, std::uint8_t* __restrict sliding,
+    double k_n, double k_t, double friction, double spring_dt) {
   // Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
   // the list) select zeros, so the loop vectorises. Each select keeps the bits of the branchy
   // form (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root
@@ -159,12 +156,11 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
     contact_forces_of_block(
-        begin, end, pairs.first.data(),
-        pairs.second.data(), p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(),
-        p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
-        coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(), state.spring_y.data(),
-        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
-        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        begin, end, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
+        p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(),
+        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
+        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
         out.normal.data(), out.capillary.data(), out.gap.data(), out.sliding.data(), c.k_n, c.k_t,
         c.friction, spring_dt);
     capillary_forces_of_block(begin, end, coeff, state, c.contact_angle, out);

@@ -65,7 +65,7 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     window.clear();
     for (std::size_t q = 0; q < m; ++q) {
       const double g = gap[q];
-      const bool is_below = g < lo, is_above = g > hi;
+      const bool is_below = g<lo, is_above = g> hi;
       below += is_below;
       above += is_above;
       if (!(is_below | is_above)) window.push_back(static_cast<int>(q));
@@ -168,9 +168,8 @@ void LiquidBonds::update_uniform(Simulation& sim) {
     // The threshold moves little from one step to the next: only the pairs near the last one
     // are sorted (the window widens by itself when that is not enough). The selection is exact,
     // so the window changes the speed, never the bonds.
-    const UniformBonds chosen =
-        select_uniform_bonds(gap, params_.total_volume, params_.contact_angle, window_centre_,
-                             window_width_, window_);
+    const UniformBonds chosen = select_uniform_bonds(
+        gap, params_.total_volume, params_.contact_angle, window_centre_, window_width_, window_);
     const std::size_t bonds = chosen.count;
     const double volume =
         params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));

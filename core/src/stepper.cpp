@@ -101,20 +101,28 @@ void Simulation::refresh_pair_forces() {
   evaluate_pair_forces(springs, 0.0);
 }
 
+namespace {
+
+// v += h F/m, w += h T/I for particle i: half a step's kick with h = dt/2.
+inline void kick(ParticleStore& p, std::size_t i, double h) {
+  const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
+  p.vx[i] += a * p.fx[i];
+  p.vy[i] += a * p.fy[i];
+  p.vz[i] += a * p.fz[i];
+  p.wx[i] += b * p.tx[i];
+  p.wy[i] += b * p.ty[i];
+  p.wz[i] += b * p.tz[i];
+}
+
+}  // namespace
+
 void Simulation::half_kick() {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double h = 0.5 * dt_;
 #pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-    p.wx[i] += b * p.tx[i];
-    p.wy[i] += b * p.ty[i];
-    p.wz[i] += b * p.tz[i];
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    kick(p, i, h);
 }
 
 bool Simulation::kick_and_drift() {
@@ -129,13 +137,7 @@ bool Simulation::kick_and_drift() {
   bool diverged = false, moved_too_far = !known;
 #pragma omp parallel for schedule(static) reduction(|| : diverged, moved_too_far)
   for (std::size_t i = 0; i < n; ++i) {
-    const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-    p.wx[i] += b * p.tx[i];
-    p.wy[i] += b * p.ty[i];
-    p.wz[i] += b * p.tz[i];
+    kick(p, i, h);
     const double dx = dt * p.vx[i], dy = dt * p.vy[i], dz = dt * p.vz[i];
     p.x[i] += dx;
     p.y[i] += dy;

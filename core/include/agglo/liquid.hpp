@@ -94,7 +94,7 @@ class LiquidBonds {
   bool ensure_range(Simulation& sim, double largest_bond);
 
   LiquidParams params_;
-  AlignedVector<double> free_;      // free liquid held on each particle (m^3)
+  AlignedVector<double> free_;  // free liquid held on each particle (m^3)
   // The uniform rule's search window: gaps within width of centre (m) are sorted (infinite:
   // all); set from the last update's threshold.
   double window_centre_ = 0, window_width_ = INFINITY;

@@ -37,9 +37,9 @@ struct WallContacts {
 // it. Made again whenever the pair list is rebuilt (a particle moved skin/2) and whenever the wall
 // itself has moved skin/2 or turned, so a wall visits a few hundred particles, not all of them.
 struct WallCandidates {
-  std::vector<int> particles;     // ascending
-  Vec3 point, normal;             // the wall when the list was made
-  std::uint64_t list_build = 0;   // PairList::builds() when it was made; 0: never
+  std::vector<int> particles;    // ascending
+  Vec3 point, normal;            // the wall when the list was made
+  std::uint64_t list_build = 0;  // PairList::builds() when it was made; 0: never
   std::size_t particle_count = 0;
 };
 

@@ -5,11 +5,11 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <vector>
-#include <cstdlib>
 
 #include <fmt/format.h>
 

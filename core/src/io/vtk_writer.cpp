@@ -26,6 +26,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include "agglo/box.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/stepper.hpp"
 
@@ -121,15 +122,8 @@ void check_pair_arrays(const Simulation& sim) {
 
 double default_platen_half_size(const ParticleStore& p) {
   if (p.empty()) return 0.0;
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double c[3] = {p.x[i], p.y[i], p.z[i]};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], c[a] - p.radius[i]);
-      hi[a] = std::max(hi[a], c[a] + p.radius[i]);
-    }
-  }
-  return 0.6 * std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const Vec3 size = bounding_box(p).size();
+  return 0.6 * std::max({size.x, size.y, size.z});
 }
 
 void write_particles_vtp(const std::string& path, const Simulation& sim, const FrameInfo& info) {
