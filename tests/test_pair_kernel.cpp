@@ -23,8 +23,9 @@ struct Reference {
   bool sliding = false;
 };
 
-// The pair law as the kernel used to compute it, before it became branch-free: the order of
-// operations is SPEC §2's, so a kernel that changes a rounding fails here.
+// The pair law written plainly with the functions of contact_law.hpp, in the kernel's order of
+// operations (the contact force, then the bridge's pull along n): a kernel that changes a rounding
+// fails here.
 Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c, Vec3 spring,
                     double bond_volume, double spring_dt) {
   Reference r;

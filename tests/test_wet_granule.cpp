@@ -13,16 +13,16 @@
 #include "agglo/granule.hpp"
 #include "agglo/packing.hpp"
 #include "agglo/peak.hpp"
-#include "test_scale.hpp"
 
 namespace agglo {
 namespace {
 
 // Table 1's physics (the paper preset's values), small sizes and a 5x faster load: the quick
-// preset's rate, at which its measured peaks sit within 8 % of the quasi-static ones. Under
-// sanitizers (small scale) the granule has 200 particles instead of 400.
+// preset's rate, at which its measured peaks sit within 8 % of the quasi-static ones. The same
+// sizes under sanitizers: a granule of 200 is too small for its decline to clear the 5 % margin
+// every time (it missed by 0.5 % once), and the claim is the paper's, not the test's to bend.
 std::size_t granule_particles() {
-  return test::small_scale() ? 200 : 400;
+  return 400;
 }
 
 Config experiment_config() {
@@ -31,7 +31,7 @@ Config experiment_config() {
   c.contact.friction = 0.5;
   c.contact.damping = DampingMode::capped;
   c.capillary.kappa = 0.45;
-  c.pack.particles = test::small_scale() ? 1200 : 2000;
+  c.pack.particles = 2000;
   c.granule.particles = static_cast<int>(granule_particles());
   c.compress.inertial_number = 5e-3;
   c.compress.strain_max = 0.3;

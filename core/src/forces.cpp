@@ -248,7 +248,6 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
     const std::size_t count = near.size();
     // Seen from the particle (i), the wall (j) lies along -normal.
     const Vec3 nw = -wall.normal;
-#pragma omp parallel for schedule(static) if (count >= 4096)
     for (std::size_t k = 0; k < count; ++k) {
       const int i = near[k];
       const double r = p.radius[i];

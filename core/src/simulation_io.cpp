@@ -158,7 +158,8 @@ struct SimulationCodec {
       throw InputError(r.origin() + ": damaged (inconsistent particle arrays)");
     each_field(p, [&](auto& v) { require(all_finite(v), r, "non-finite particle state"); });
     require(all_at_least(p.radius, std::numeric_limits<double>::min()) &&
-                all_at_least(p.inv_mass, 0.0) && all_at_least(p.inv_inertia, 0.0),
+                all_at_least(p.inv_mass, std::numeric_limits<double>::min()) &&
+                all_at_least(p.inv_inertia, std::numeric_limits<double>::min()),
             r, "particle radius or mass");
     const ParticleStore saved = p;
     const ContactParams params = get_params(r);

@@ -84,12 +84,14 @@ void Simulation::set_gravity(Vec3 gravity) {
 }
 
 void Simulation::prime_forces() {
-  // The contact state (springs) must not change: evaluate on copies, keep only the forces.
+  // The contact state (springs) must not change: evaluate on copies, keep only the forces. The
+  // walls' candidate lists are made on the real state first: a particle a wall moved by hand has
+  // left out of reach has no contact, so its spring goes, as the next step would clear it.
+  update_wall_candidates(particles_, pairs_, walls_, wall_contacts_, wall_candidates_);
   PairState springs = state_;
   std::vector<WallContacts> wall_springs = wall_contacts_;
   evaluate_forces(springs, wall_springs, 0.0, false);
   for (std::size_t w = 0; w < wall_contacts_.size(); ++w) {
-    // Particles that left a wall's candidate list had their (zero) state cleared on the copy.
     wall_contacts_[w].force_x = std::move(wall_springs[w].force_x);
     wall_contacts_[w].force_y = std::move(wall_springs[w].force_y);
     wall_contacts_[w].force_z = std::move(wall_springs[w].force_z);
@@ -184,10 +186,15 @@ void Simulation::report_divergence() const {
 
 void Simulation::step() {
   if (kick_and_drift()) rebuild_pairs();
-  // The second half kick reads the forces only: it runs in the force phase's parallel region,
-  // before the liquid update (which changes bonds, not forces or velocities).
-  evaluate_forces(state_, wall_contacts_, dt_, true);
-  if (liquid_) liquid_->after_forces(*this);
+  // Dry, the second half kick runs in the force phase's parallel region. Wet, it waits for the
+  // liquid update: a widening of the pair list there re-evaluates the per-pair forces that
+  // observers read, which must see the half-step velocities the step's forces saw.
+  evaluate_forces(state_, wall_contacts_, dt_, !liquid_);
+  if (liquid_) {
+    liquid_->after_forces(*this);
+#pragma omp parallel
+    half_kick();
+  }
   ++steps_;
   time_ = static_cast<double>(steps_) * dt_;
 }

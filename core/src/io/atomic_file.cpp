@@ -51,7 +51,11 @@ std::size_t remove_abandoned_temporaries(const std::string& dir) {
   std::error_code error;
   if (!std::filesystem::is_directory(dir, error)) return 0;
   std::vector<std::filesystem::path> abandoned;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir, error)) {
+  // Never throws: an unreadable folder is skipped, a file gone meanwhile ends nothing.
+  std::filesystem::recursive_directory_iterator it(
+      dir, std::filesystem::directory_options::skip_permission_denied, error);
+  for (; !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
+    const std::filesystem::directory_entry& entry = *it;
     if (!entry.is_regular_file(error)) continue;
     const std::string name = entry.path().filename().string();
     const std::size_t at = name.rfind(".tmp.");

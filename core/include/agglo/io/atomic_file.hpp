@@ -12,8 +12,8 @@ namespace agglo::io {
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
 
 // Removes, under `dir` (recursively), the temporary files that writers killed mid-write left
-// behind: names with ".tmp.<pid>" whose process no longer runs (a live writer's are kept).
-// Returns how many it removed.
+// behind: names with ".tmp.<pid>" whose process no longer runs on this machine (a live writer's
+// are kept; an output folder is written from one machine at a time). Returns how many it removed.
 std::size_t remove_abandoned_temporaries(const std::string& dir);
 
 }  // namespace agglo::io
