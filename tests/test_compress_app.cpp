@@ -14,19 +14,15 @@
 
 #include "agglo/io/xyzr.hpp"
 #include "app_runner.hpp"
+#include "files.hpp"
 #include "scenes.hpp"
 
 namespace agglo {
 namespace {
 
-namespace fs = std::filesystem;
+using test::read_all;
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace fs = std::filesystem;
 
 class CompressApp : public ::testing::Test {
  protected:

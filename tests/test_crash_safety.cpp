@@ -34,19 +34,15 @@
 #include "agglo/io/xyzr.hpp"
 #include "agglo/lattice.hpp"
 #include "app_runner.hpp"
+#include "files.hpp"
 
 namespace agglo {
 namespace {
 
+using test::read_all;
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool small_scale() {
   const char* scale = std::getenv("AGGLO_TEST_SCALE");

@@ -11,18 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app_runner.hpp"
+#include "files.hpp"
 
 namespace agglo {
 namespace {
 
-namespace fs = std::filesystem;
+using test::read_all;
 
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace fs = std::filesystem;
 
 // A point small enough for a test: 100 particles cut from 1000, a short strain.
 const char* kSmallPoint = R"(

@@ -23,25 +23,17 @@
 #include <nlohmann/json.hpp>
 
 #include "app_runner.hpp"
+#include "files.hpp"
 #include "tiny_study.hpp"
 
 namespace agglo {
 namespace {
 
+using test::read_all;
+using test::write_all;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_all(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 json read_json(const fs::path& path) {
   return json::parse(read_all(path));
