@@ -8,6 +8,8 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <vector>
+
 #include "agglo/stepper.hpp"
 #include "peak_memory.hpp"
 #include "scenes.hpp"
@@ -119,10 +121,20 @@ void BM_LiquidUpdateLocal(benchmark::State& state) {
   report(state, sim, memory);
 }
 
+// 1, 2, 4, ... below the core count, and the core count itself (bench/scaling reads them all).
+std::vector<int> thread_counts() {
+  const int cores = omp_get_num_procs();
+  std::vector<int> counts;
+  for (int t = 1; t < cores; t *= 2)
+    counts.push_back(t);
+  counts.push_back(cores);
+  return counts;
+}
+
 void scenes(benchmark::internal::Benchmark* b) {
   for (int n : {1000, 5000, 20000, 100000})
     for (int ratio : {1, 5})
-      for (int t = 1; t <= omp_get_num_procs(); t *= 2)
+      for (int t : thread_counts())
         b->Args({n, ratio, t});
   b->ArgNames({"particles", "size_ratio", "threads"})->UseRealTime();
 }

@@ -196,6 +196,28 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
                        0.5 * 5.21796285259981e-05, 1e-13));
 }
 
+TEST(ContactLaw, CappedPerModeCapsTheTangentialDashpotAtItsOwnCriticalValue) {
+  // The tangential mode of a pair: stiffness k_t, the contact point's mass m*/3.5 (spin
+  // included), so its critical damping is 2 sqrt(k_t m*/3.5). Worked here by hand for Table 1.
+  const double k_n = 1000.0, k_t = 800.0, gamma = 5e-5;
+  const double m22 = 5.45e-15, m1010 = 6.81e-13;  // m* of 2-2 and 10-10 µm pairs (SPEC §8)
+  // 2 sqrt(800 x 5.45e-15 / 3.5) = 2.2322e-6 and 2 sqrt(800 x 6.81e-13 / 3.5) = 2.4952e-5.
+  EXPECT_NEAR(tangential_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, k_t, m22),
+              2.2322e-6, 0.0001e-6);
+  EXPECT_NEAR(tangential_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, k_t, m1010),
+              2.4952e-5, 0.0001e-5);
+  // Never above Table 1's gamma_t: zeta_cap = 4 leaves the 10-10 µm pair untouched.
+  EXPECT_EQ(tangential_damping(DampingMode::capped_per_mode, gamma, 4.0, k_n, k_t, m1010), gamma);
+  // The normal dashpot is capped as "capped" caps it.
+  EXPECT_EQ(pair_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, m22),
+            pair_damping(DampingMode::capped, gamma, 1.0, k_n, m22));
+  // Every other mode gives the tangential dashpot of pair_damping with k_n, bit for bit.
+  for (DampingMode mode : {DampingMode::viscous, DampingMode::ratio, DampingMode::capped})
+    for (double m : {m22, m1010})
+      EXPECT_EQ(tangential_damping(mode, gamma, 0.7, k_n, k_t, m),
+                pair_damping(mode, gamma, 0.7, k_n, m));
+}
+
 // Checks the Coulomb reset relation: -(k_t xi + gamma_t v_t) equals f_t.
 void expect_spring_consistent(const TangentialForce& t, double k_t, double gamma_t, Vec3 v_t) {
   const Vec3 back = -(k_t * t.spring + gamma_t * v_t);

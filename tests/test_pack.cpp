@@ -21,6 +21,7 @@
 #include "agglo/packing.hpp"
 #include "agglo/random.hpp"
 #include "app_runner.hpp"
+#include "test_scale.hpp"
 
 namespace agglo {
 namespace {
@@ -193,16 +194,10 @@ class Packings : public ::testing::Test {
     static const PackResult r = make_packing(config(1.0));
     return r;
   }
-  // At size ratio 5 the packing fraction is set once the decompression from the overshoot has
-  // ended; the slow creep after it (1e5 steps more to the default thresholds) hardly moves it, so
-  // this test stops at twice the default thresholds to stay fast.
+  // At the default criteria: with the packing's mass scaling and the rattlers out of the
+  // unbalanced force ratio, size ratio 5 comes to rest in about 3e5 steps.
   static const PackResult& size_ratio_five() {
-    static const PackResult r = [] {
-      PackTuning t;
-      t.rest.kinetic_ratio = 2e-2;
-      t.rest.unbalanced_ratio = 2e-2;
-      return make_packing(config(5.0), t);
-    }();
+    static const PackResult r = make_packing(config(5.0));
     return r;
   }
 };
@@ -255,6 +250,97 @@ TEST_F(Packings, SizeRatioFiveIsDenserThanMonodisperse) {
   EXPECT_GT(core.packing_fraction, monodisperse().core.packing_fraction + 0.02);
   EXPECT_GT(five.box_packing_fraction, monodisperse().box_packing_fraction);
   EXPECT_NEAR(five.pressure, 1e4, 0.02 * 1e4);
+  EXPECT_TRUE(five.rest.at_rest(five.tuning.rest));
+}
+
+// Size ratio 5 at several sizes and seeds: every packing comes to rest at the default criteria,
+// and its progress never runs backwards (before the rattlers were left out of the unbalanced
+// force ratio and the box walls' dashpots saw the box's strain, a 1500-sphere packing at size
+// ratio 5 was not at rest after 4.5e6 steps and its progress swung between 56 and 61 %).
+TEST(Packing, SizeRatioFiveComesToRestForEverySeed) {
+  struct Case {
+    int particles;
+    std::uint64_t seed;
+  };
+  const std::vector<Case> cases = test::small_scale()
+                                      ? std::vector<Case>{{600, 1}, {600, 2}}
+                                      : std::vector<Case>{{1000, 2}, {1000, 3}, {3000, 4}};
+  for (const Case& k : cases) {
+    Config c;
+    c.pack.particles = k.particles;
+    c.particles.size_ratio = 5.0;
+    c.contact.damping = DampingMode::capped;
+    c.run.seed = k.seed;
+    double last = 0.0;
+    bool backwards = false;
+    const PackResult r = make_packing(c, PackTuning{}, [&](const PackProgress& p) {
+      backwards = backwards || p.fraction_done < last;
+      last = p.fraction_done;
+    });
+    std::printf("size ratio 5, %d particles, seed %llu: at rest after %llu steps (%.1f s), box "
+                "fraction %.4f, %zu rattlers\n",
+                k.particles, static_cast<unsigned long long>(k.seed),
+                static_cast<unsigned long long>(r.steps), r.compaction_seconds,
+                r.box_packing_fraction, r.rest.rattlers);
+    EXPECT_TRUE(r.rest.at_rest(r.tuning.rest)) << k.particles << " " << k.seed;
+    EXPECT_NEAR(r.pressure, 1e4, 0.02 * 1e4);
+    EXPECT_FALSE(backwards) << k.particles << " " << k.seed;
+    EXPECT_DOUBLE_EQ(last, 1.0);
+  }
+}
+
+// The mass scaling changes the route, not the packing: at size ratio 2 the core packing fraction
+// and coordination made with real masses and with every sphere as heavy as the largest agree
+// within the scatter of the seeds (docs/packing.md has the table at size ratios 1, 2 and 5).
+TEST(Packing, MassScalingKeepsThePackingsStatistics) {
+  if (test::small_scale()) GTEST_SKIP() << "statistics need full-size packings";
+  const auto measures = [](PackMasses masses, std::uint64_t seed) {
+    Config c;
+    c.pack.particles = 1500;
+    c.particles.size_ratio = 2.0;
+    c.contact.damping = DampingMode::capped;
+    c.pack.masses = masses;
+    c.run.seed = seed;
+    return make_packing(c).core;
+  };
+  double phi[2] = {0, 0}, z[2] = {0, 0};
+  const std::uint64_t seeds[] = {11, 12};
+  for (int m = 0; m < 2; ++m)
+    for (std::uint64_t seed : seeds) {
+      const CoreMeasures core = measures(m == 0 ? PackMasses::real : PackMasses::largest, seed);
+      std::printf("size ratio 2, %s masses, seed %llu: core fraction %.4f, coordination %.3f\n",
+                  m == 0 ? "real" : "largest", static_cast<unsigned long long>(seed),
+                  core.packing_fraction, core.coordination);
+      phi[m] += core.packing_fraction / 2;
+      z[m] += core.coordination / 2;
+    }
+  // Seed scatter at this size (docs/packing.md): about 0.005 in the fraction, 0.1 in Z.
+  EXPECT_NEAR(phi[1], phi[0], 0.01);
+  EXPECT_NEAR(z[1], z[0], 0.25);
+}
+
+// A box wall moving with the affine strain that carries the particles (frame_velocity) damps
+// only their motion relative to that strain: a sphere at rest in the frame feels the spring
+// alone; the same wall without the frame pulls it through the dashpot at gamma times its speed.
+TEST(BoxWall, ItsDashpotSeesTheParticlesMotionRelativeToTheStrain) {
+  const double r = 5e-6, overlap = 1e-9, speed = 0.3, gamma = 5e-5;
+  for (const bool frame : {true, false}) {
+    ParticleStore p;
+    p.add(1, {0, 0, r - overlap}, r, 2600.0);
+    ContactParams c;
+    c.gamma_n = gamma;
+    Simulation sim(std::move(p), c, 1e-9, 0.1 * r);
+    PlanarWall floor;
+    floor.normal = {0, 0, 1};
+    floor.velocity = {0, 0, -speed};  // moving away from the sphere, as while the box expands
+    if (frame) floor.frame_velocity = floor.velocity;
+    sim.add_wall(floor);
+    sim.prime_forces();
+    // The force the sphere exerts on the wall, along the wall's normal (compression negative).
+    const double spring = 1000.0 * overlap;
+    const double expected = frame ? -spring : -(spring - gamma * speed);
+    EXPECT_NEAR(sim.walls()[0].force.z, expected, 1e-12 * spring) << frame;
+  }
 }
 
 TEST(Packing, SameBitsForAnyThreadCount) {

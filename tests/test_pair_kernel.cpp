@@ -51,7 +51,7 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const Vec3 vt = vc - vn * n;
   const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
   const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-  const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
+  const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
   const double fe = normal_elastic(c.k_n, h), fd = normal_damping(gn, vn, h);
   const Vec3 trial = spring_onto_tangent_plane(spring, n) + spring_dt * vt;
   const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);

@@ -56,6 +56,53 @@ TEST(StabilityLimits, NormalDampingLimitIsTwelveContactsOnTheSmallestSphere) {
   EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-20);
 }
 
+TEST(StabilityLimits, UniformMassesSetTheLimitsByTheLargestSphere) {
+  // The compaction's mass scaling (packing.hpp): every sphere weighs as a 10 µm one, so the
+  // spring limit is that of two such spheres whatever their radii, and the damping limit that
+  // of the sphere with the most contacts, a 10 µm sphere among 2 µm ones: 12 (1 - cos 30°) /
+  // (1 - cos a) of them, sin a = 1/6, every one at Table 1's gamma (none is overdamped now).
+  ContactParams c = table1();
+  c.gamma_t = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.uniform_mass = mass(5e-6);
+  s.tangential = false;  // frictionless: k = k_n, no tangential dashpot
+  const StabilityLimits l = stability_limits(c, s);
+  EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(5e-6) / 1000.0), 1e-20);
+  EXPECT_EQ(l.stiffness_spring, 1000.0);
+  const double cos_a = std::sqrt(1.0 - 1.0 / 36.0);
+  const int z = static_cast<int>(std::floor(12.0 * (1.0 - std::sqrt(3.0) / 2.0) / (1.0 - cos_a)));
+  EXPECT_EQ(z, 114);
+  EXPECT_EQ(l.contacts_damping, z);
+  EXPECT_NEAR(l.dt_damping, 2.0 * mass(5e-6) / (z * 5e-5), 1e-20);
+  EXPECT_DOUBLE_EQ(l.radius_damping, 5e-6);
+  // The tangential channel, when it can carry force, counts 3.5 k_t in the spring limit.
+  s.tangential = true;
+  EXPECT_EQ(stability_limits(c, s).stiffness_spring, 3.5 * 800.0);
+}
+
+TEST(StabilityLimits, CappedPerModeDoublesTheStepAtSizeRatioFive) {
+  // "capped": the binding class is a 2 µm sphere against walls (m* = m, 12 contacts), its
+  // tangential dashpot capped at 2 sqrt(k_n m*) and counted 3.5x (7.9e-11 s). "capped_per_mode"
+  // caps that dashpot at 2 sqrt(k_t m*/3.5) instead: the limit grows by sqrt(3.5 k_n / k_t).
+  ContactParams c = table1();
+  c.damping = DampingMode::capped;
+  const StabilityLimits capped = stability_limits(c, sizes(5.0));
+  c.damping = DampingMode::capped_per_mode;
+  const StabilityLimits per_mode = stability_limits(c, sizes(5.0));
+  const double m = mass(1e-6), m_eff = m;
+  EXPECT_NEAR(capped.dt_damping, 2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(1000.0 * m_eff)), 1e-22);
+  EXPECT_NEAR(capped.dt_damping, 7.9e-11, 0.05e-11);
+  EXPECT_NEAR(per_mode.dt_damping,
+              2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(800.0 * m_eff / 3.5)), 1e-22);
+  EXPECT_NEAR(per_mode.dt_damping / capped.dt_damping, std::sqrt(3.5 * 1000.0 / 800.0), 1e-9);
+  EXPECT_DOUBLE_EQ(per_mode.radius_damping, 1e-6);
+  // The step "auto" takes: 0.8 x 1.65e-10 s, just inside the spring limit 1.39e-10 s.
+  const StabilityLimits chosen = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
+  EXPECT_NEAR(chosen.dt, 0.8 * per_mode.dt_damping, 1e-22);
+  EXPECT_LT(chosen.dt, chosen.dt_spring);
+  EXPECT_FALSE(chosen.capped.empty());
+}
+
 TEST(StabilityLimits, TheStepDoesNotDependOnFriction) {
   // Every point of a friction sweep runs at the same step.
   ContactParams a = table1(), b = table1();

@@ -49,6 +49,7 @@ nlohmann::json pack_report(const Config& config, const PackResult& r, int thread
       {"time_split",
        {{"placement_seconds", r.placement_seconds}, {"compaction_seconds", r.compaction_seconds}}},
       {"core", r.core.to_json()},
+      {"core_one_diameter", r.core_one_diameter.to_json()},
       {"core_margin", t.core_margin_diameters * 2.0 * r.particles.max_radius()},
       {"box", {{"lo", to_json(r.box.lo)}, {"hi", to_json(r.box.hi)}}},
       {"box_packing_fraction", r.box_packing_fraction},
@@ -78,6 +79,11 @@ nlohmann::json pack_report(const Config& config, const PackResult& r, int thread
       {"particle_steps_per_second", static_cast<double>(r.particles.size()) *
                                         static_cast<double>(r.steps) / r.compaction_seconds},
       {"stability", r.limits.to_json()},
+      {"masses", to_string(config.pack.masses)},
+      {"uniform_mass", r.uniform_mass},
+      {"rest_rattlers",
+       "the unbalanced force ratio leaves out the particles with fewer contacts (walls included) "
+       "than hold a sphere in place: 4 frictionless, 2 with friction; rest.rattlers counts them"},
       {"config_toml", to_toml(config)},
   };
 }

@@ -25,6 +25,7 @@
 #include "agglo/io/atomic_file.hpp"
 #include "cli.hpp"
 #include "figures.hpp"
+#include "estimate.hpp"
 #include "grid.hpp"
 #include "report.hpp"
 #include "runner.hpp"
@@ -85,6 +86,10 @@ int main(int argc, char** argv) {
                "with --scheduler slurm: submit again only the points without a finished "
                "compression, in a folder submitted before (the local scheduler always resumes) "
                "(default: off)");
+  bool estimate = false;
+  cli.add_flag("--estimate", estimate,
+               "run no point: print each stage's steps, particle-steps and expected wall time on "
+               "this machine (timed by a short run of the engine), then exit (default: off)");
   cli.add_flag("--slurm-task", slurm_task,
                "run the grid point SLURM_ARRAY_TASK_ID and record how it ended; used by the "
                "array tasks that --scheduler slurm submits (default: off)");
@@ -100,6 +105,10 @@ int main(int argc, char** argv) {
     if (slurm_task && (slurm || report_only))
       throw InputError("--slurm-task: runs one point; give neither --scheduler nor --report-only");
     const int threads = common.threads ? *common.threads : config.study.threads_per_job;
+    if (estimate) {
+      fmt::print("{}", estimate_text(grid, config, threads));
+      return 0;
+    }
     const fs::path out = common.out_dir;
     const fs::path runs_dir = out / "runs";
     const fs::path self = fs::canonical("/proc/self/exe");
@@ -133,6 +142,7 @@ int main(int argc, char** argv) {
       options.threads = threads;
       options.gnuplot = gnuplot;
       options.dry_run = dry_run;
+      if (dry_run && !common.quiet) fmt::print("{}", estimate_text(grid, config, threads));
       options.resume = resume;
       options.quiet = common.quiet;
       return submit_to_slurm(grid, config, options);

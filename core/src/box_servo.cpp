@@ -131,6 +131,12 @@ void BoxServo::update(Simulation& sim) {
     for (int side = 0; side < 2; ++side) {
       PlanarWall& w = sim.walls()[first_wall_ + 2 * axis + side];
       w.velocity = inward * w.normal;
+      // The particles follow the same strain (below), so a grain at rest in that frame keeps its
+      // wall contact without damping: without this, the walls' dashpots pulled the grains at the
+      // full wall speed while the packing expanded back from the overshoot, and at size ratio 5
+      // that pull outweighed the elastic force (mean wall stress -4e5 Pa for a 1e4 Pa target),
+      // so the servo never settled.
+      w.frame_velocity = w.velocity;
     }
   }
 

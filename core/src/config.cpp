@@ -220,9 +220,12 @@ struct Choice {
 };
 constexpr Choice<DampingMode> damping_choices[] = {{"viscous", DampingMode::viscous},
                                                    {"ratio", DampingMode::ratio},
-                                                   {"capped", DampingMode::capped}};
+                                                   {"capped", DampingMode::capped},
+                                                   {"capped_per_mode", DampingMode::capped_per_mode}};
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
                                                  {"local", LiquidMode::local}};
+constexpr Choice<PackMasses> pack_masses_choices[] = {{"largest", PackMasses::largest},
+                                                      {"real", PackMasses::real}};
 
 template <class Enum, std::size_t N>
 Enum read_choice(const toml::node& node, const Source& source, const Choice<Enum> (&choices)[N]) {
@@ -422,7 +425,8 @@ std::vector<Section> make_schema() {
         real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
         real_key("pressure", &C::pack, &PackConfig::pressure, positive, "Pa"),
         real_key("packing_fraction_start", &C::pack, &PackConfig::packing_fraction_start,
-                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "")}},
+                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, ""),
+        choice_key("masses", &C::pack, &PackConfig::masses, pack_masses_choices)}},
       {"granule", {integer_key("particles", &C::granule, &GranuleConfig::particles, 1)}},
       {"compress",
        {optional_real_key("platen_speed", &C::compress, &CompressConfig::platen_speed, positive,
@@ -652,6 +656,9 @@ std::string to_string(DampingMode mode) {
 }
 std::string to_string(LiquidMode mode) {
   return choice_name(mode, liquid_choices);
+}
+std::string to_string(PackMasses masses) {
+  return choice_name(masses, pack_masses_choices);
 }
 
 }  // namespace agglo

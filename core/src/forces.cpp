@@ -257,12 +257,13 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
         wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
         continue;
       }
-      const Vec3 vc = wall.velocity - p.velocity(i) - cross(r * p.angular_velocity(i), nw);
+      const Vec3 vc =
+          (wall.velocity - wall.frame_velocity) - p.velocity(i) - cross(r * p.angular_velocity(i), nw);
       const double vn = dot(vc, nw);
       const Vec3 vt = vc - vn * nw;
       const double m = 1.0 / p.inv_mass[i];
       const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m);
-      const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m);
+      const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m);
       const double fe = normal_elastic(c.k_n, h);
       const double fd = normal_damping(gn, vn, h);
       const Vec3 old{wc.spring_x[i], wc.spring_y[i], wc.spring_z[i]};

@@ -191,7 +191,8 @@ nlohmann::json RestMeasures::to_json() const {
           {"kinetic_ratio", finite_or_null(kinetic_ratio)},
           {"unbalanced_ratio", finite_or_null(unbalanced_ratio)},
           {"pressure_error", pressure_error},
-          {"contacts", contacts}};
+          {"contacts", contacts},
+          {"rattlers", rattlers}};
 }
 
 namespace {
@@ -219,6 +220,12 @@ RestMeasures rest_measures(const Simulation& sim, const BoxServo& servo) {
     if (!(h < 0.0)) return ContactSums{};
     return ContactSums{0.5 * k_n * h * h, std::abs(f.normal[q]), 1};
   });
+  std::vector<int> contacts(p.size(), 0);
+  for (std::size_t q = 0; q < f.gap.size(); ++q)
+    if (f.gap[q] < 0.0) {
+      ++contacts[sim.pairs().first[q]];
+      ++contacts[sim.pairs().second[q]];
+    }
   ContactSums total = pairs;
   for (std::size_t w = servo.first_wall(); w < servo.first_wall() + 6; ++w) {
     const PlanarWall& wall = sim.walls()[w];
@@ -230,17 +237,31 @@ RestMeasures rest_measures(const Simulation& sim, const BoxServo& servo) {
           0.5 * k_n * h * h,
           std::abs(dot(wall.normal, Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]})), 1};
     });
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (wall.gap(p.position(i), p.radius[i]) < 0.0) ++contacts[i];
   }
-  const double unbalanced = ordered_sum<double>(p.size(), [&](std::size_t i) {
-    return std::sqrt(p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i] + p.fz[i] * p.fz[i]);
+  struct Unbalanced {
+    double force = 0;
+    std::size_t particles = 0;
+    Unbalanced& operator+=(const Unbalanced& o) {
+      force += o.force;
+      particles += o.particles;
+      return *this;
+    }
+  };
+  const int stable = sim.params().friction > 0.0 ? 2 : 4;
+  const Unbalanced unbalanced = ordered_sum<Unbalanced>(p.size(), [&](std::size_t i) {
+    if (contacts[i] < stable) return Unbalanced{};
+    return Unbalanced{std::sqrt(p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i] + p.fz[i] * p.fz[i]), 1};
   });
+  out.rattlers = p.size() - unbalanced.particles;
   out.kinetic_energy = kinetic_energy(p);
   out.elastic_energy = total.elastic;
   out.contacts = pairs.count;
   constexpr double inf = std::numeric_limits<double>::infinity();
   out.kinetic_ratio = total.elastic > 0 ? out.kinetic_energy / total.elastic : inf;
-  out.unbalanced_ratio = total.count > 0 && total.force > 0
-                             ? (unbalanced / static_cast<double>(p.size())) /
+  out.unbalanced_ratio = total.count > 0 && total.force > 0 && unbalanced.particles > 0
+                             ? (unbalanced.force / static_cast<double>(unbalanced.particles)) /
                                    (total.force / static_cast<double>(total.count))
                              : inf;
   const Vec3 s = servo.measure_stress(sim);
@@ -250,6 +271,16 @@ RestMeasures rest_measures(const Simulation& sim, const BoxServo& servo) {
 }
 
 namespace {
+
+// Gives every sphere the mass `mass` (kg) and the moment of inertia of a solid sphere of that
+// mass and its own radius.
+void set_masses(ParticleStore& p, const std::function<double(double)>& mass_of_radius) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double m = mass_of_radius(p.radius[i]);
+    p.inv_mass[i] = 1.0 / m;
+    p.inv_inertia[i] = 1.0 / (0.4 * m * p.radius[i] * p.radius[i]);
+  }
+}
 
 void scale_velocities(ParticleStore& p, double factor) {
   const std::size_t n = p.size();
@@ -310,17 +341,31 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   const auto compaction_start = std::chrono::steady_clock::now();
   ContactParams contact = ContactParams::from(config);
   contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated
-  if (contact.friction == 0.0) {
-    // Frictionless: the tangential law carries no force whatever k_t and gamma_t are, so they
-    // are set to 0 and the time-step check (which counts the tangential channel whatever the
-    // friction, for the sake of friction sweeps) does not shorten the step for it: 3.5x longer
-    // steps at size ratios 2 and 5.
-    contact.k_t = 0.0;
-    contact.gamma_t = 0.0;
-  }
-  const ParticleStore& p0 = placement.particles;
-  const SizeClasses sizes{p0.min_radius(), p0.max_radius(), density, 0.0};
+  ParticleStore& p0 = placement.particles;
+  // Mass scaling: a packing is a geometry, not a dynamics. With every sphere as heavy as the
+  // largest, every pair has the contact time of two large spheres, so the step is the largest
+  // sphere's, not the smallest's (at size ratio 5, 11x longer by the spring limit), and no pair's
+  // damping needs a cap. The final state's statistics are unchanged within their sample scatter
+  // (tests/test_pack.cpp, docs/packing.md); the granule gets its real masses back.
+  const double uniform_mass = config.pack.masses == PackMasses::largest
+                                  ? sphere_mass(p0.max_radius(), density)
+                                  : 0.0;
+  if (uniform_mass > 0.0) set_masses(p0, [&](double) { return uniform_mass; });
+  // Frictionless (walls too): the tangential law carries no force whatever k_t and gamma_t are,
+  // so the time-step check (which counts the tangential channel whatever the friction, for the
+  // sake of friction sweeps) leaves it out: 3.5x longer steps at size ratios 2 and 5. (k_t stays
+  // as configured: the law's spring reset divides by it, and any damping mode is allowed.)
+  const SizeClasses sizes{p0.min_radius(), p0.max_radius(), density, 0.0, uniform_mass,
+                          contact.friction > 0.0};
   result.limits = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
+  result.uniform_mass = uniform_mass;
+  double total_mass = 0.0, solid = 0.0;
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    total_mass += p0.mass(i);
+    solid += sphere_volume(p0.radius[i]);
+  }
+  // The density of the assembly as it moves: the sound speed the servo waits for goes with it.
+  const double moving_density = total_mass / solid;
 
   double mean_d = 0.0;
   for (double d : diameters)
@@ -331,7 +376,7 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   servo_params.pressure = target;
   const double contact_modulus = contact.k_n / mean_d;  // E* (Pa)
   servo_params.modulus = tuning.modulus_fraction * contact_modulus;
-  const double wave_speed = std::sqrt(contact_modulus / density);
+  const double wave_speed = std::sqrt(contact_modulus / moving_density);
   const double final_edge =
       placement.box.size().x * std::cbrt(config.pack.packing_fraction_start / 0.64);
   servo_params.response_time = tuning.response_waves * final_edge / wave_speed;
@@ -351,11 +396,14 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   BoxServo servo(sim, placement.box, servo_params);
 
   Fire fire;
-  const double drag_time =
-      tuning.drag_contact_times * std::sqrt(sphere_mass(0.5 * mean_d, density) / contact.k_n);
+  // The contact time of the masses that move: with mass scaling, the largest sphere's.
+  const double drag_mass =
+      uniform_mass > 0.0 ? uniform_mass : sphere_mass(0.5 * mean_d, density);
+  const double drag_time = tuning.drag_contact_times * std::sqrt(drag_mass / contact.k_n);
   const double drag_keep = drag_time > 0.0 ? 1.0 / (1.0 + sim.dt() / drag_time) : 1.0;
   RestMeasures rest;
   int resting = 0;  // successive checks at rest
+  double shown_done = 0.0;
   const auto every = static_cast<std::uint64_t>(std::max(1, tuning.check_every));
   while (true) {
     for (std::uint64_t s = 0; s < every; ++s) {
@@ -386,8 +434,12 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
                             rest,
                             0.0,
                             &sim};
-      progress.fraction_done =
-          done ? 1.0 : fraction_done(servo, rest, tuning.rest, config.pack.packing_fraction_start);
+      // Never backwards: a false jam or a servo swing makes the estimate fall, the work done
+      // does not.
+      shown_done = std::max(shown_done, done ? 1.0
+                                             : fraction_done(servo, rest, tuning.rest,
+                                                             config.pack.packing_fraction_start));
+      progress.fraction_done = shown_done;
       observer(progress);
     }
     if (done) break;
@@ -410,7 +462,10 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   result.false_jams = servo.false_jams();
   result.core = core_measures(sim.particles(), sim.pairs(), sim.pair_forces(), result.box,
                               tuning.core_margin_diameters * 2.0 * sim.particles().max_radius());
+  result.core_one_diameter = core_measures(sim.particles(), sim.pairs(), sim.pair_forces(),
+                                           result.box, 2.0 * sim.particles().max_radius());
   result.particles = sim.particles();
+  set_masses(result.particles, [&](double r) { return sphere_mass(r, density); });
   for (std::size_t i = 0; i < result.particles.size(); ++i) {
     result.particles.set_velocity(i, {});
     result.particles.set_angular_velocity(i, {});

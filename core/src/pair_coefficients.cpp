@@ -21,7 +21,7 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
     const double ri = p.radius[i], rj = p.radius[j];
     const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
     gamma_n[q] = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-    gamma_t[q] = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
+    gamma_t[q] = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
     const BridgeConstants b = bridge_constants(c.kappa, c.lambda_prefactor, ri, rj);
     bridge_force[q] = b.contact_force;
     decay_prefactor[q] = b.decay_prefactor;

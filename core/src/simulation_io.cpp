@@ -52,7 +52,7 @@ ContactParams get_params(io::BinaryReader& r) {
     if (!(std::isfinite(*v) && *v >= 0)) throw InputError(r.origin() + ": damaged (contact law)");
   }
   const auto mode = r.get<std::uint8_t>();
-  if (mode > static_cast<std::uint8_t>(DampingMode::capped))
+  if (mode > static_cast<std::uint8_t>(DampingMode::capped_per_mode))
     throw InputError(r.origin() + ": damaged (damping mode)");
   c.damping = static_cast<DampingMode>(mode);
   return c;

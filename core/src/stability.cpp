@@ -34,9 +34,13 @@ int max_contacts(double r, double s) {
   return static_cast<int>(std::floor(kMaxContacts * (1.0 - cos_30) / (1.0 - cos_a)));
 }
 
-double effective_mass(double m_i, double s, double density) {
+double particle_mass(double r, const SizeClasses& s) {
+  return s.uniform_mass > 0.0 ? s.uniform_mass : sphere_mass(r, s.density);
+}
+
+double effective_mass(double m_i, double s, const SizeClasses& sizes) {
   if (s == kWall) return m_i;
-  const double m_j = sphere_mass(s, density);
+  const double m_j = particle_mass(s, sizes);
   return m_i * m_j / (m_i + m_j);
 }
 
@@ -56,12 +60,17 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
 
   out.dt_damping = std::numeric_limits<double>::infinity();
   for (double r : radii) {
-    const double m = sphere_mass(r, s.density);
+    const double m = particle_mass(r, s);
     for (double q : partners) {
-      const double m_eff = effective_mass(m, q, s.density);
+      const double m_eff = effective_mass(m, q, s);
       const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-      const double gt = pair_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, m_eff);
-      if (c.damping == DampingMode::capped && (gn < c.gamma_n || gt < c.gamma_t) &&
+      const double gt = s.tangential
+                            ? tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n,
+                                                 c.k_t, m_eff)
+                            : 0.0;
+      const bool capping =
+          c.damping == DampingMode::capped || c.damping == DampingMode::capped_per_mode;
+      if (capping && (gn < c.gamma_n || gt < c.gamma_t) &&
           (q == kWall || q >= r))
         out.capped.push_back({r, q, gn, gt});
       const int z = max_contacts(r, q);
@@ -75,8 +84,8 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
     }
   }
   const double r = s.r_min;
-  const double m_eff = 0.5 * sphere_mass(r, s.density);
-  const double k = std::max(c.k_n, kSphereTangentialMobility * c.k_t);
+  const double m_eff = 0.5 * particle_mass(r, s);
+  const double k = s.tangential ? std::max(c.k_n, kSphereTangentialMobility * c.k_t) : c.k_n;
   out.dt_spring = kSpringSafety * std::sqrt(m_eff / k);
   out.radius_spring = r;
   out.stiffness_spring = k;

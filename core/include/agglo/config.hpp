@@ -9,8 +9,12 @@
 
 namespace agglo {
 
-enum class DampingMode { viscous, ratio, capped };
+// "capped_per_mode" is last: checkpoints store the mode as its index.
+enum class DampingMode { viscous, ratio, capped, capped_per_mode };
 enum class LiquidMode { uniform, local };
+// The masses of the compaction (packing.hpp): the spheres' own, or every sphere as heavy as the
+// largest, so the time step is set by the largest sphere, not the smallest.
+enum class PackMasses { real, largest };
 
 struct ParticlesConfig {
   double d_max = 10e-6;     // largest diameter (m), > 0
@@ -51,6 +55,7 @@ struct PackConfig {
   double friction = 0.0;                // particle friction while compacting, >= 0
   double pressure = 1e4;                // target confining pressure (Pa), > 0
   double packing_fraction_start = 0.3;  // of the random placement, in (0, 0.5]
+  PackMasses masses = PackMasses::real;  // "real" or "largest" (see packing.hpp)
   bool operator==(const PackConfig&) const = default;
 };
 
@@ -136,5 +141,6 @@ std::string to_toml(const Config& config);
 
 std::string to_string(DampingMode mode);
 std::string to_string(LiquidMode mode);
+std::string to_string(PackMasses masses);
 
 }  // namespace agglo

@@ -67,8 +67,13 @@ struct RestCriteria {
   // overlap in a contact time; 1e-3 is out of reach in reasonable time at size ratio 5, where the
   // slow creep of a packing this close to jamming keeps it near 1e-2 for 1e5 steps and more.
   double kinetic_ratio = 1e-2;
-  // Mean |net force| over all particles / mean |normal force| over the contacts: each grain's
-  // forces balance to about 1 % of a contact force.
+  // Mean |net force| over the particles that are not rattlers / mean |normal force| over the
+  // contacts: each grain's forces balance to about 1 % of a contact force. Rattlers are left
+  // out: a grain with fewer contacts (walls included) than it needs to be held in place — 4
+  // frictionless (d + 1 in 3D, the usual rattler of jamming studies), 2 with friction — carries
+  // its few forces unbalanced whatever the packing does, and at size ratio 5 the small ones that
+  // rattle in the cages of the large held the ratio at 0.2-0.4 for millions of steps. They carry
+  // no stress.
   double unbalanced_ratio = 1e-2;
   // |mean wall stress - target| / target.
   double pressure_tolerance = 0.02;
@@ -80,7 +85,9 @@ struct RestMeasures {
   double kinetic_energy = 0;    // (J)
   double elastic_energy = 0;    // (J)
   double kinetic_ratio = 0;     // kinetic / elastic (inf without contacts)
-  double unbalanced_ratio = 0;  // mean |F_i| / mean contact force (inf without contacts)
+  double unbalanced_ratio = 0;  // mean |F_i| over non-rattlers / mean contact force (inf
+                                // without contacts)
+  std::size_t rattlers = 0;     // particles left out of unbalanced_ratio (see RestCriteria)
   double pressure_error = 0;    // |mean wall stress - P| / P
   std::size_t contacts = 0;     // pairs with h < 0
   bool at_rest(const RestCriteria& c) const;
@@ -115,8 +122,11 @@ struct PackTuning {
   // energy for 1e5 steps and more.
   bool fire = true;
   // Background drag while regulating: v and w lose dt / t_drag of themselves every step, t_drag
-  // this many contact times sqrt(m/k_n) of a sphere of the mean diameter; 0 = none.
-  double drag_contact_times = 20.0;
+  // this many contact times sqrt(m/k_n) of a sphere of the moving mass (the largest sphere's
+  // with mass scaling, else the mean diameter's); 0 = none, the default: FIRE alone brings the
+  // packing to rest as fast or faster (2000 spheres, seed 1: 49 600 against 48 800 steps at size
+  // ratio 1, 67 800 against 94 300 at 2, 491 000 against 935 000 at 5, drag 0 against 20).
+  double drag_contact_times = 0.0;
   int check_every = 100;  // steps between rest checks and progress reports
   std::uint64_t max_steps = 20'000'000;
   // Margin of the core region, in units of the largest diameter (SPEC §4.1: 2).
@@ -141,8 +151,12 @@ struct PackResult {
   double pressure = 0;      // their mean (Pa)
   double box_packing_fraction = 0;
   CoreMeasures core;
+  // The same measures one d_max from the walls: a box of a few thousand spheres at size ratio 5
+  // is under 5 d_max wide, so its 2 d_max core holds only a handful of them.
+  CoreMeasures core_one_diameter;
   RestMeasures rest;
   StabilityLimits limits;
+  double uniform_mass = 0;  // every sphere's mass while compacting (kg); 0: their real masses
   BoxServoParams servo;
   PackTuning tuning;
   std::uint64_t steps = 0;

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agglo/contact_law.hpp"
 #include "agglo/contact_params.hpp"
 
 namespace agglo {
@@ -29,12 +30,17 @@ namespace agglo {
 inline constexpr int kMaxContacts = 12;
 inline constexpr double kSpringSafety = 0.1;
 inline constexpr double kAutoDampingSafety = 0.8;
-inline constexpr double kSphereTangentialMobility = 3.5;  // m (1/m + R^2/I) for a solid sphere
 
 struct SizeClasses {
   double r_min = 0, r_max = 0;  // (m)
   double density = 0;           // (kg/m^3)
   double wall_friction = 0;     // unused: the tangential channel counts whatever the friction
+  // When > 0, every particle has this mass whatever its size (kg): the compaction's mass
+  // scaling (packing.hpp). Otherwise a sphere's mass is its volume times the density.
+  double uniform_mass = 0;
+  // False when no contact can carry a tangential force (a frictionless compaction, walls
+  // included): the tangential channel then sets neither limit.
+  bool tangential = true;
 };
 
 // A pair class (by radii) whose damping the "capped" mode lowered.

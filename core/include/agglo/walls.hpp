@@ -15,6 +15,12 @@ struct PlanarWall {
   Vec3 point;           // a point of the plane (m)
   Vec3 normal;          // unit normal, pointing towards the particles
   Vec3 velocity;        // prescribed velocity (m/s)
+  // The velocity, at the wall, of a homogeneous (affine) motion that carries the particles
+  // outside their stored velocities (m/s): the box servo strains positions affinely, so a particle
+  // at rest in that frame moves with the wall and its dashpot must see no relative motion. The
+  // contact sees the wall move at velocity - frame_velocity. Zero for platens; the box servo sets
+  // it before every step, so it is no state (not checkpointed).
+  Vec3 frame_velocity;
   double friction = 0;  // Coulomb coefficient at this wall
   Vec3 force;           // force the particles exert on the wall at the last evaluation (N)
 

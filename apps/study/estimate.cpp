@@ -1,0 +1,75 @@
+#include "estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "agglo/cost_estimate.hpp"
+
+namespace agglo::study {
+
+namespace {
+
+std::string duration(double seconds) {
+  if (seconds < 90) return fmt::format("{:.0f} s", seconds);
+  if (seconds < 5400) return fmt::format("{:.1f} min", seconds / 60);
+  return fmt::format("{:.1f} h", seconds / 3600);
+}
+
+struct Row {
+  std::string stage;
+  double size_ratio = 1;
+  int runs = 0;
+  double particles = 0, steps = 0, seconds = 0;  // per run
+};
+
+}  // namespace
+
+std::string estimate_text(const Grid& grid, const Config& config, int threads) {
+  const int per_point = std::max(1, threads);
+  const Throughput speed = measure_throughput(config, config.granule.particles, per_point);
+  const int groups = grid.samples;  // (size ratio, sample) groups per size ratio
+  const int frictions = static_cast<int>(grid.frictions.size());
+  std::vector<Row> rows;
+  for (double ratio : grid.size_ratios) {
+    Config c = config;
+    c.particles.size_ratio = ratio;
+    const double pack_steps = packing_steps(c);
+    rows.push_back({"pack", ratio, groups, static_cast<double>(c.pack.particles), pack_steps,
+                    c.pack.particles * pack_steps / speed.dry_packing});
+    const CompressionSteps s = compression_steps(c);
+    rows.push_back({"compress", ratio, groups * frictions,
+                    static_cast<double>(c.granule.particles), s.total(),
+                    c.granule.particles * s.total() / speed.wet_compression});
+  }
+
+  std::string out = fmt::format(
+      "agglo-study --estimate: {} points; speed measured here on an fcc granule of {} "
+      "particles at {} thread{}: {:.2f} M particle-steps/s wet (compression), {:.2f} M dry "
+      "(packing)\n",
+      grid.points.size(), std::clamp(config.granule.particles, 100, 4000), per_point,
+      per_point == 1 ? "" : "s", speed.wet_compression / 1e6, speed.dry_packing / 1e6);
+  out += fmt::format("{:<9} {:>10} {:>5} {:>9} {:>11} {:>16} {:>11} {:>11}\n", "stage",
+                     "size ratio", "runs", "particles", "steps/run", "particle-steps", "time/run",
+                     "time, all");
+  double total = 0;
+  for (const Row& r : rows) {
+    const double all = r.seconds * r.runs;
+    total += all;
+    out += fmt::format("{:<9} {:>10g} {:>5} {:>9.0f} {:>11.3g} {:>16.3g} {:>11} {:>11}\n",
+                       r.stage, r.size_ratio, r.runs, r.particles, r.steps,
+                       r.particles * r.steps, duration(r.seconds), duration(all));
+  }
+  const int jobs = std::max(1, config.study.jobs);
+  out += fmt::format(
+      "total: {} of {}-thread runs; about {} of wall time with {} point{} at once\n"
+      "(compression: relaxation counted to compress.relax_time, its upper bound; packing: steps "
+      "from agglo-pack's measured runs, docs/packing.md; the fcc granule is a little slower than "
+      "a random one, so the estimate errs long)\n",
+      duration(total), per_point, duration(total / jobs), jobs, jobs == 1 ? "" : "s");
+  return out;
+}
+
+}  // namespace agglo::study

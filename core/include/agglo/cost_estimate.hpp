@@ -1,0 +1,58 @@
+#pragma once
+// Time to science, stated before a run: what the stages of one parameter point cost (steps and
+// particle-steps), and what that comes to in wall time on this machine, calibrated by a short
+// timed run of the engine itself.
+//
+// Steps of a compression follow from the configuration alone: the time step is the one
+// choose_time_step() will take for the point's size classes, the relaxation is bounded by
+// compress.relax_time (size-ratio-1 granules meet the at-rest criterion sooner: the bound is an
+// upper estimate), and the loading lasts strain travel / (platen speed x dt), the platen speed
+// set by compress.inertial_number through the number-mean radius of the size distribution (or
+// compress.platen_speed over the granule's expected diameter).
+//
+// Steps of a packing are not known beforehand (it ends when at rest): they are estimated from
+// agglo-pack's own runs at the defaults, measured at 2000 particles per size ratio
+// (docs/packing.md) and scaled by the servo's loop time, which goes as the box's edge.
+//
+// Speed: particle-steps per second of a wet compression step and of a dry packing step, timed on
+// a granule of the configured size built as an fcc ball (dense and exactly known). Its twelve
+// neighbours a particle make it a little slower than a random packing (about six contacts and
+// eight bonds), so the estimate errs long; bench/RESULTS.md checks it against measured points.
+#include <cstdint>
+
+#include "agglo/config.hpp"
+
+namespace agglo {
+
+// Number-mean diameter of the size distribution of SPEC §4.1 (m): 2 d_min d_max/(d_min + d_max).
+double number_mean_diameter(double d_max, double size_ratio);
+// Mean particle volume of the same distribution (m^3): (pi/6) <d^3>.
+double mean_particle_volume(double d_max, double size_ratio);
+
+struct CompressionSteps {
+  double dt = 0;             // (s)
+  double relax_steps = 0;    // at most compress.relax_time / dt
+  double loading_steps = 0;  // to compress.strain_max
+  double total() const { return relax_steps + loading_steps; }
+};
+
+// The steps of agglo-compress on a granule of granule.particles spheres drawn from the
+// configured size distribution. Throws InputError where the compression itself would (an
+// unstable requested step).
+CompressionSteps compression_steps(const Config& config);
+
+// The steps agglo-pack is expected to take for pack.particles at the configured size ratio.
+double packing_steps(const Config& config);
+
+struct Throughput {
+  double wet_compression = 0;  // particle-steps/s of agglo-compress's step
+  double dry_packing = 0;      // particle-steps/s of agglo-pack's step
+  int threads = 1;
+};
+
+// Times `steps` steps of each kind on an fcc ball of `particles` spheres of d_max (capped at
+// 4000: the rate per particle hardly changes above a few thousand), at `threads` threads.
+Throughput measure_throughput(const Config& config, int particles, int threads,
+                              int steps = 300);
+
+}  // namespace agglo
