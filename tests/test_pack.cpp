@@ -289,36 +289,6 @@ TEST(Packing, SizeRatioFiveComesToRestForEverySeed) {
   }
 }
 
-// The mass scaling changes the route, not the packing: at size ratio 2 the core packing fraction
-// and coordination made with real masses and with every sphere as heavy as the largest agree
-// within the scatter of the seeds (docs/packing.md has the table at size ratios 1, 2 and 5).
-TEST(Packing, MassScalingKeepsThePackingsStatistics) {
-  if (test::small_scale()) GTEST_SKIP() << "statistics need full-size packings";
-  const auto measures = [](PackMasses masses, std::uint64_t seed) {
-    Config c;
-    c.pack.particles = 1500;
-    c.particles.size_ratio = 2.0;
-    c.contact.damping = DampingMode::capped;
-    c.pack.masses = masses;
-    c.run.seed = seed;
-    return make_packing(c).core;
-  };
-  double phi[2] = {0, 0}, z[2] = {0, 0};
-  const std::uint64_t seeds[] = {11, 12};
-  for (int m = 0; m < 2; ++m)
-    for (std::uint64_t seed : seeds) {
-      const CoreMeasures core = measures(m == 0 ? PackMasses::real : PackMasses::largest, seed);
-      std::printf("size ratio 2, %s masses, seed %llu: core fraction %.4f, coordination %.3f\n",
-                  m == 0 ? "real" : "largest", static_cast<unsigned long long>(seed),
-                  core.packing_fraction, core.coordination);
-      phi[m] += core.packing_fraction / 2;
-      z[m] += core.coordination / 2;
-    }
-  // Seed scatter at this size (docs/packing.md): about 0.005 in the fraction, 0.1 in Z.
-  EXPECT_NEAR(phi[1], phi[0], 0.01);
-  EXPECT_NEAR(z[1], z[0], 0.25);
-}
-
 // A box wall moving with the affine strain that carries the particles (frame_velocity) damps
 // only their motion relative to that strain: a sphere at rest in the frame feels the spring
 // alone; the same wall without the frame pulls it through the dashpot at gamma times its speed.

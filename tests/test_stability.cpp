@@ -56,28 +56,22 @@ TEST(StabilityLimits, NormalDampingLimitIsTwelveContactsOnTheSmallestSphere) {
   EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-20);
 }
 
-TEST(StabilityLimits, UniformMassesSetTheLimitsByTheLargestSphere) {
-  // The compaction's mass scaling (packing.hpp): every sphere weighs as a 10 µm one, so the
-  // spring limit is that of two such spheres whatever their radii, and the damping limit that
-  // of the sphere with the most contacts, a 10 µm sphere among 2 µm ones: 12 (1 - cos 30°) /
-  // (1 - cos a) of them, sin a = 1/6, every one at Table 1's gamma (none is overdamped now).
+TEST(StabilityLimits, WithoutTangentialForcesOnlyTheNormalChannelCounts) {
+  // A frictionless compaction (packing.cpp): no contact carries a tangential force, so neither
+  // the tangential dashpot (counted 3.5x) nor 3.5 k_t shortens the step, whatever k_t and
+  // gamma_t are; the limits are those of the normal channel alone.
   ContactParams c = table1();
-  c.gamma_t = 0.0;
   SizeClasses s = sizes(5.0);
-  s.uniform_mass = mass(5e-6);
-  s.tangential = false;  // frictionless: k = k_n, no tangential dashpot
+  s.tangential = false;
   const StabilityLimits l = stability_limits(c, s);
-  EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(5e-6) / 1000.0), 1e-20);
+  EXPECT_NEAR(l.dt_damping, 2.0 * mass(1e-6) / (12 * 5e-5), 1e-22);  // 3.6e-11 s (SPEC §2)
   EXPECT_EQ(l.stiffness_spring, 1000.0);
-  const double cos_a = std::sqrt(1.0 - 1.0 / 36.0);
-  const int z = static_cast<int>(std::floor(12.0 * (1.0 - std::sqrt(3.0) / 2.0) / (1.0 - cos_a)));
-  EXPECT_EQ(z, 114);
-  EXPECT_EQ(l.contacts_damping, z);
-  EXPECT_NEAR(l.dt_damping, 2.0 * mass(5e-6) / (z * 5e-5), 1e-20);
-  EXPECT_DOUBLE_EQ(l.radius_damping, 5e-6);
-  // The tangential channel, when it can carry force, counts 3.5 k_t in the spring limit.
+  EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-22);
+  // With the tangential channel: its dashpot 3.5x, its stiffness 3.5 k_t = 2800 N/m.
   s.tangential = true;
-  EXPECT_EQ(stability_limits(c, s).stiffness_spring, 3.5 * 800.0);
+  const StabilityLimits t = stability_limits(c, s);
+  EXPECT_NEAR(t.dt_damping, l.dt_damping / 3.5, 1e-22);
+  EXPECT_EQ(t.stiffness_spring, 3.5 * 800.0);
 }
 
 TEST(StabilityLimits, CappedPerModeDoublesTheStepAtSizeRatioFive) {

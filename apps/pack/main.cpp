@@ -79,8 +79,6 @@ nlohmann::json pack_report(const Config& config, const PackResult& r, int thread
       {"particle_steps_per_second", static_cast<double>(r.particles.size()) *
                                         static_cast<double>(r.steps) / r.compaction_seconds},
       {"stability", r.limits.to_json()},
-      {"masses", to_string(config.pack.masses)},
-      {"uniform_mass", r.uniform_mass},
       {"rest_rattlers",
        "the unbalanced force ratio leaves out the particles with fewer contacts (walls included) "
        "than hold a sphere in place: 4 frictionless, 2 with friction; rest.rattlers counts them"},

@@ -224,8 +224,6 @@ constexpr Choice<DampingMode> damping_choices[] = {{"viscous", DampingMode::visc
                                                    {"capped_per_mode", DampingMode::capped_per_mode}};
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
                                                  {"local", LiquidMode::local}};
-constexpr Choice<PackMasses> pack_masses_choices[] = {{"largest", PackMasses::largest},
-                                                      {"real", PackMasses::real}};
 
 template <class Enum, std::size_t N>
 Enum read_choice(const toml::node& node, const Source& source, const Choice<Enum> (&choices)[N]) {
@@ -425,8 +423,7 @@ std::vector<Section> make_schema() {
         real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
         real_key("pressure", &C::pack, &PackConfig::pressure, positive, "Pa"),
         real_key("packing_fraction_start", &C::pack, &PackConfig::packing_fraction_start,
-                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, ""),
-        choice_key("masses", &C::pack, &PackConfig::masses, pack_masses_choices)}},
+                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "")}},
       {"granule", {integer_key("particles", &C::granule, &GranuleConfig::particles, 1)}},
       {"compress",
        {optional_real_key("platen_speed", &C::compress, &CompressConfig::platen_speed, positive,
@@ -656,9 +653,6 @@ std::string to_string(DampingMode mode) {
 }
 std::string to_string(LiquidMode mode) {
   return choice_name(mode, liquid_choices);
-}
-std::string to_string(PackMasses masses) {
-  return choice_name(masses, pack_masses_choices);
 }
 
 }  // namespace agglo

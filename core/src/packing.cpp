@@ -272,16 +272,6 @@ RestMeasures rest_measures(const Simulation& sim, const BoxServo& servo) {
 
 namespace {
 
-// Gives every sphere the mass `mass` (kg) and the moment of inertia of a solid sphere of that
-// mass and its own radius.
-void set_masses(ParticleStore& p, const std::function<double(double)>& mass_of_radius) {
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double m = mass_of_radius(p.radius[i]);
-    p.inv_mass[i] = 1.0 / m;
-    p.inv_inertia[i] = 1.0 / (0.4 * m * p.radius[i] * p.radius[i]);
-  }
-}
-
 void scale_velocities(ParticleStore& p, double factor) {
   const std::size_t n = p.size();
 #pragma omp parallel for schedule(static)
@@ -341,31 +331,13 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   const auto compaction_start = std::chrono::steady_clock::now();
   ContactParams contact = ContactParams::from(config);
   contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated
-  ParticleStore& p0 = placement.particles;
-  // Mass scaling: a packing is a geometry, not a dynamics. With every sphere as heavy as the
-  // largest, every pair has the contact time of two large spheres, so the step is the largest
-  // sphere's, not the smallest's (at size ratio 5, 11x longer by the spring limit), and no pair's
-  // damping needs a cap. The final state's statistics are unchanged within their sample scatter
-  // (tests/test_pack.cpp, docs/packing.md); the granule gets its real masses back.
-  const double uniform_mass = config.pack.masses == PackMasses::largest
-                                  ? sphere_mass(p0.max_radius(), density)
-                                  : 0.0;
-  if (uniform_mass > 0.0) set_masses(p0, [&](double) { return uniform_mass; });
+  const ParticleStore& p0 = placement.particles;
   // Frictionless (walls too): the tangential law carries no force whatever k_t and gamma_t are,
   // so the time-step check (which counts the tangential channel whatever the friction, for the
   // sake of friction sweeps) leaves it out: 3.5x longer steps at size ratios 2 and 5. (k_t stays
   // as configured: the law's spring reset divides by it, and any damping mode is allowed.)
-  const SizeClasses sizes{p0.min_radius(), p0.max_radius(), density, 0.0, uniform_mass,
-                          contact.friction > 0.0};
+  const SizeClasses sizes{p0.min_radius(), p0.max_radius(), density, 0.0, contact.friction > 0.0};
   result.limits = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
-  result.uniform_mass = uniform_mass;
-  double total_mass = 0.0, solid = 0.0;
-  for (std::size_t i = 0; i < p0.size(); ++i) {
-    total_mass += p0.mass(i);
-    solid += sphere_volume(p0.radius[i]);
-  }
-  // The density of the assembly as it moves: the sound speed the servo waits for goes with it.
-  const double moving_density = total_mass / solid;
 
   double mean_d = 0.0;
   for (double d : diameters)
@@ -376,7 +348,7 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   servo_params.pressure = target;
   const double contact_modulus = contact.k_n / mean_d;  // E* (Pa)
   servo_params.modulus = tuning.modulus_fraction * contact_modulus;
-  const double wave_speed = std::sqrt(contact_modulus / moving_density);
+  const double wave_speed = std::sqrt(contact_modulus / density);
   const double final_edge =
       placement.box.size().x * std::cbrt(config.pack.packing_fraction_start / 0.64);
   servo_params.response_time = tuning.response_waves * final_edge / wave_speed;
@@ -396,10 +368,8 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   BoxServo servo(sim, placement.box, servo_params);
 
   Fire fire;
-  // The contact time of the masses that move: with mass scaling, the largest sphere's.
-  const double drag_mass =
-      uniform_mass > 0.0 ? uniform_mass : sphere_mass(0.5 * mean_d, density);
-  const double drag_time = tuning.drag_contact_times * std::sqrt(drag_mass / contact.k_n);
+  const double drag_time =
+      tuning.drag_contact_times * std::sqrt(sphere_mass(0.5 * mean_d, density) / contact.k_n);
   const double drag_keep = drag_time > 0.0 ? 1.0 / (1.0 + sim.dt() / drag_time) : 1.0;
   RestMeasures rest;
   int resting = 0;  // successive checks at rest
@@ -465,7 +435,6 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   result.core_one_diameter = core_measures(sim.particles(), sim.pairs(), sim.pair_forces(),
                                            result.box, 2.0 * sim.particles().max_radius());
   result.particles = sim.particles();
-  set_masses(result.particles, [&](double r) { return sphere_mass(r, density); });
   for (std::size_t i = 0; i < result.particles.size(); ++i) {
     result.particles.set_velocity(i, {});
     result.particles.set_angular_velocity(i, {});

@@ -34,13 +34,9 @@ int max_contacts(double r, double s) {
   return static_cast<int>(std::floor(kMaxContacts * (1.0 - cos_30) / (1.0 - cos_a)));
 }
 
-double particle_mass(double r, const SizeClasses& s) {
-  return s.uniform_mass > 0.0 ? s.uniform_mass : sphere_mass(r, s.density);
-}
-
-double effective_mass(double m_i, double s, const SizeClasses& sizes) {
+double effective_mass(double m_i, double s, double density) {
   if (s == kWall) return m_i;
-  const double m_j = particle_mass(s, sizes);
+  const double m_j = sphere_mass(s, density);
   return m_i * m_j / (m_i + m_j);
 }
 
@@ -60,9 +56,9 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
 
   out.dt_damping = std::numeric_limits<double>::infinity();
   for (double r : radii) {
-    const double m = particle_mass(r, s);
+    const double m = sphere_mass(r, s.density);
     for (double q : partners) {
-      const double m_eff = effective_mass(m, q, s);
+      const double m_eff = effective_mass(m, q, s.density);
       const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
       const double gt = s.tangential
                             ? tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n,
@@ -84,7 +80,7 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
     }
   }
   const double r = s.r_min;
-  const double m_eff = 0.5 * particle_mass(r, s);
+  const double m_eff = 0.5 * sphere_mass(r, s.density);
   const double k = s.tangential ? std::max(c.k_n, kSphereTangentialMobility * c.k_t) : c.k_n;
   out.dt_spring = kSpringSafety * std::sqrt(m_eff / k);
   out.radius_spring = r;

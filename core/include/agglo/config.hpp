@@ -12,9 +12,6 @@ namespace agglo {
 // "capped_per_mode" is last: checkpoints store the mode as its index.
 enum class DampingMode { viscous, ratio, capped, capped_per_mode };
 enum class LiquidMode { uniform, local };
-// The masses of the compaction (packing.hpp): the spheres' own, or every sphere as heavy as the
-// largest, so the time step is set by the largest sphere, not the smallest.
-enum class PackMasses { real, largest };
 
 struct ParticlesConfig {
   double d_max = 10e-6;     // largest diameter (m), > 0
@@ -55,7 +52,6 @@ struct PackConfig {
   double friction = 0.0;                // particle friction while compacting, >= 0
   double pressure = 1e4;                // target confining pressure (Pa), > 0
   double packing_fraction_start = 0.3;  // of the random placement, in (0, 0.5]
-  PackMasses masses = PackMasses::real;  // "real" or "largest" (see packing.hpp)
   bool operator==(const PackConfig&) const = default;
 };
 
@@ -141,6 +137,5 @@ std::string to_toml(const Config& config);
 
 std::string to_string(DampingMode mode);
 std::string to_string(LiquidMode mode);
-std::string to_string(PackMasses masses);
 
 }  // namespace agglo

@@ -122,8 +122,8 @@ struct PackTuning {
   // energy for 1e5 steps and more.
   bool fire = true;
   // Background drag while regulating: v and w lose dt / t_drag of themselves every step, t_drag
-  // this many contact times sqrt(m/k_n) of a sphere of the moving mass (the largest sphere's
-  // with mass scaling, else the mean diameter's); 0 = none, the default: FIRE alone brings the
+  // this many contact times sqrt(m/k_n) of a sphere of the mean diameter; 0 = none, the
+  // default: FIRE alone brings the
   // packing to rest as fast or faster (2000 spheres, seed 1: 49 600 against 48 800 steps at size
   // ratio 1, 67 800 against 94 300 at 2, 491 000 against 935 000 at 5, drag 0 against 20).
   double drag_contact_times = 0.0;
@@ -156,7 +156,6 @@ struct PackResult {
   CoreMeasures core_one_diameter;
   RestMeasures rest;
   StabilityLimits limits;
-  double uniform_mass = 0;  // every sphere's mass while compacting (kg); 0: their real masses
   BoxServoParams servo;
   PackTuning tuning;
   std::uint64_t steps = 0;

@@ -35,9 +35,6 @@ struct SizeClasses {
   double r_min = 0, r_max = 0;  // (m)
   double density = 0;           // (kg/m^3)
   double wall_friction = 0;     // unused: the tangential channel counts whatever the friction
-  // When > 0, every particle has this mass whatever its size (kg): the compaction's mass
-  // scaling (packing.hpp). Otherwise a sphere's mass is its volume times the density.
-  double uniform_mass = 0;
   // False when no contact can carry a tangential force (a frictionless compaction, walls
   // included): the tangential channel then sets neither limit.
   bool tangential = true;
