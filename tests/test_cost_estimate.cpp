@@ -57,7 +57,7 @@ TEST(CostEstimate, CompressionStepsFollowTheInertialNumberAndTheStep) {
   EXPECT_THROW(compression_steps(c), InputError);
 }
 
-TEST(CostEstimate, PackingStepsInterpolateTheMeasurementsAndGrowWithTheBoxEdge) {
+TEST(CostEstimate, PackingStepsInterpolateTheMeasurementsAndGrowSlowlyWithTheBox) {
   Config c;
   c.pack.particles = 2000;
   c.particles.size_ratio = 1.0;
@@ -68,11 +68,14 @@ TEST(CostEstimate, PackingStepsInterpolateTheMeasurementsAndGrowWithTheBoxEdge) 
   const double two = packing_steps(c);
   c.particles.size_ratio = 3.0;
   const double three = packing_steps(c);
-  EXPECT_LT(one, two);
-  EXPECT_LT(two, three);
+  // The measurements of docs/packing.md (medians of three seeds), and between them.
+  EXPECT_DOUBLE_EQ(one, 53600);
+  EXPECT_DOUBLE_EQ(two, 51300);
+  EXPECT_DOUBLE_EQ(five, 140900);
+  EXPECT_GT(three, two);
   EXPECT_LT(three, five);
-  c.pack.particles = 16000;  // twice the edge
-  EXPECT_NEAR(packing_steps(c), 2.0 * three, 1e-9 * three);
+  c.pack.particles = 20000;  // ten times the particles: 10^0.1 times the steps
+  EXPECT_NEAR(packing_steps(c), std::pow(10.0, 0.1) * three, 1e-9 * three);
 }
 
 TEST(CostEstimate, ThroughputIsMeasuredForBothKindsOfStep) {

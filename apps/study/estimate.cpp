@@ -46,7 +46,7 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
   }
 
   std::string out = fmt::format(
-      "agglo-study --estimate: {} points; speed measured here on an fcc granule of {} "
+      "agglo-study --estimate: {} points; speed measured here on a jittered fcc granule of {} "
       "particles at {} thread{}: {:.2f} M particle-steps/s wet (compression), {:.2f} M dry "
       "(packing)\n",
       grid.points.size(), std::clamp(config.granule.particles, 100, 4000), per_point,
@@ -66,8 +66,8 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
   out += fmt::format(
       "total: {} of {}-thread runs; about {} of wall time with {} point{} at once\n"
       "(compression: relaxation counted to compress.relax_time, its upper bound; packing: steps "
-      "from agglo-pack's measured runs, docs/packing.md; the fcc granule is a little slower than "
-      "a random one, so the estimate errs long)\n",
+      "from agglo-pack's measured runs, docs/packing.md; the timed granule runs about 10 % "
+      "slower than real ones, so the estimate errs long)\n",
       duration(total), per_point, duration(total / jobs), jobs, jobs == 1 ? "" : "s");
   return out;
 }

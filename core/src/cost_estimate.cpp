@@ -10,6 +10,7 @@
 #include "agglo/compression.hpp"
 #include "agglo/contact_params.hpp"
 #include "agglo/lattice.hpp"
+#include "agglo/random.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
 
@@ -29,7 +30,7 @@ double mean_cube(double d_min, double d_max) {
 struct MeasuredPacking {
   double size_ratio, steps;
 };
-constexpr MeasuredPacking kPackingSteps[] = {{1.0, 53600}, {2.0, 67800}, {5.0, 491000}};
+constexpr MeasuredPacking kPackingSteps[] = {{1.0, 53600}, {2.0, 51300}, {5.0, 140900}};
 constexpr double kPackingStepsParticles = 2000;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -94,8 +95,10 @@ double packing_steps(const Config& config) {
                                         std::log(m[n - 1].steps / m[n - 2].steps) /
                                             std::log(m[n - 1].size_ratio / m[n - 2].size_ratio));
   }
-  // The servo waits for a sound wave across the box, whose edge goes as N^(1/3).
-  return steps * std::cbrt(config.pack.particles / kPackingStepsParticles);
+  // Most steps go to the relaxation at the end, which hardly grows with the box: measured at size
+  // ratio 5, 141 000 steps (median) at 2000 spheres, 138 000 at 3000, 159 000 at 7000, about
+  // N^0.1.
+  return steps * std::pow(config.pack.particles / kPackingStepsParticles, 0.1);
 }
 
 Throughput measure_throughput(const Config& config, int particles, int threads, int steps) {
@@ -107,7 +110,17 @@ Throughput measure_throughput(const Config& config, int particles, int threads, 
   const double r = 0.5 * config.particles.d_max;
   // An fcc ball holds 0.74 of its volume: the radius that holds about n spheres.
   const double ball = r * std::cbrt(n / 0.74);
-  const ParticleStore granule = fcc_ball(ball, r, 0.0, config.particles.density);
+  // Jittered: an exact lattice has every gap equal, and the uniform liquid rule, which sorts
+  // the gaps near its threshold, would then sort them all every step (3x slower than a random
+  // granule, measured); gaps spread over about 1 % of a diameter are about as cheap as a real
+  // granule's (bench/RESULTS.md).
+  ParticleStore granule = fcc_ball(ball, r, -0.002, config.particles.density);
+  Random jitter(1);
+  for (std::size_t i = 0; i < granule.size(); ++i)
+    granule.set_position(i, granule.position(i) + 0.005 * r *
+                                                      Vec3{jitter.uniform(-1, 1),
+                                                           jitter.uniform(-1, 1),
+                                                           jitter.uniform(-1, 1)});
   const double particle_count = static_cast<double>(granule.size());
   const int warm_up = std::max(10, steps / 10);
 

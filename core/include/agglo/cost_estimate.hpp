@@ -12,12 +12,12 @@
 //
 // Steps of a packing are not known beforehand (it ends when at rest): they are estimated from
 // agglo-pack's own runs at the defaults, measured at 2000 particles per size ratio
-// (docs/packing.md) and scaled by the servo's loop time, which goes as the box's edge.
+// (docs/packing.md), growing as N^0.1 (measured at size ratio 5 from 2000 to 7000 particles).
 //
 // Speed: particle-steps per second of a wet compression step and of a dry packing step, timed on
-// a granule of the configured size built as an fcc ball (dense and exactly known). Its twelve
-// neighbours a particle make it a little slower than a random packing (about six contacts and
-// eight bonds), so the estimate errs long; bench/RESULTS.md checks it against measured points.
+// a granule of the configured size built as a jittered fcc ball (dense, no two gaps equal). It
+// runs about 10 % slower than agglo-pack's granules, so the estimate errs long; bench/RESULTS.md
+// checks it against measured points.
 #include <cstdint>
 
 #include "agglo/config.hpp"
