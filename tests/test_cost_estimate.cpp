@@ -91,9 +91,9 @@ TEST(CostEstimate, ThroughputIsMeasuredForBothKindsOfStep) {
 TEST(StudyApp, EstimatePrintsEveryStageAndRunsNothing) {
   const fs::path out = fs::temp_directory_path() / "agglo-test-estimate";
   fs::remove_all(out);
-  const test::AppResult r = test::run_app(
-      "study", "--config " + std::string(AGGLO_SOURCE_DIR) + "/data/presets/quick.toml --out " +
-                   out.string() + " --estimate");
+  const test::AppResult r =
+      test::run_app("study", "--config " + std::string(AGGLO_SOURCE_DIR) +
+                                 "/data/presets/quick.toml --out " + out.string() + " --estimate");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* row : {"pack               1", "compress           1", "pack               5",
                           "compress           5", "total:"})

@@ -277,11 +277,12 @@ TEST(Packing, SizeRatioFiveComesToRestForEverySeed) {
       backwards = backwards || p.fraction_done < last;
       last = p.fraction_done;
     });
-    std::printf("size ratio 5, %d particles, seed %llu: at rest after %llu steps (%.1f s), box "
-                "fraction %.4f, %zu rattlers\n",
-                k.particles, static_cast<unsigned long long>(k.seed),
-                static_cast<unsigned long long>(r.steps), r.compaction_seconds,
-                r.box_packing_fraction, r.rest.rattlers);
+    std::printf(
+        "size ratio 5, %d particles, seed %llu: at rest after %llu steps (%.1f s), box "
+        "fraction %.4f, %zu rattlers\n",
+        k.particles, static_cast<unsigned long long>(k.seed),
+        static_cast<unsigned long long>(r.steps), r.compaction_seconds, r.box_packing_fraction,
+        r.rest.rattlers);
     EXPECT_TRUE(r.rest.at_rest(r.tuning.rest)) << k.particles << " " << k.seed;
     EXPECT_NEAR(r.pressure, 1e4, 0.02 * 1e4);
     EXPECT_FALSE(backwards) << k.particles << " " << k.seed;

@@ -86,8 +86,8 @@ TEST(StabilityLimits, CappedPerModeDoublesTheStepAtSizeRatioFive) {
   const double m = mass(1e-6), m_eff = m;
   EXPECT_NEAR(capped.dt_damping, 2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(1000.0 * m_eff)), 1e-22);
   EXPECT_NEAR(capped.dt_damping, 7.9e-11, 0.05e-11);
-  EXPECT_NEAR(per_mode.dt_damping,
-              2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(800.0 * m_eff / 3.5)), 1e-22);
+  EXPECT_NEAR(per_mode.dt_damping, 2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(800.0 * m_eff / 3.5)),
+              1e-22);
   EXPECT_NEAR(per_mode.dt_damping / capped.dt_damping, std::sqrt(3.5 * 1000.0 / 800.0), 1e-9);
   EXPECT_DOUBLE_EQ(per_mode.radius_damping, 1e-6);
   // The step "auto" takes: 0.8 x 1.65e-10 s, just inside the spring limit 1.39e-10 s.

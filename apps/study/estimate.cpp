@@ -40,9 +40,8 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
     rows.push_back({"pack", ratio, groups, static_cast<double>(c.pack.particles), pack_steps,
                     c.pack.particles * pack_steps / speed.dry_packing});
     const CompressionSteps s = compression_steps(c);
-    rows.push_back({"compress", ratio, groups * frictions,
-                    static_cast<double>(c.granule.particles), s.total(),
-                    c.granule.particles * s.total() / speed.wet_compression});
+    rows.push_back({"compress", ratio, groups * frictions, static_cast<double>(c.granule.particles),
+                    s.total(), c.granule.particles * s.total() / speed.wet_compression});
   }
 
   std::string out = fmt::format(
@@ -51,16 +50,16 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
       "(packing)\n",
       grid.points.size(), std::clamp(config.granule.particles, 100, 4000), per_point,
       per_point == 1 ? "" : "s", speed.wet_compression / 1e6, speed.dry_packing / 1e6);
-  out += fmt::format("{:<9} {:>10} {:>5} {:>9} {:>11} {:>16} {:>11} {:>11}\n", "stage",
-                     "size ratio", "runs", "particles", "steps/run", "particle-steps", "time/run",
-                     "time, all");
+  out +=
+      fmt::format("{:<9} {:>10} {:>5} {:>9} {:>11} {:>16} {:>11} {:>11}\n", "stage", "size ratio",
+                  "runs", "particles", "steps/run", "particle-steps", "time/run", "time, all");
   double total = 0;
   for (const Row& r : rows) {
     const double all = r.seconds * r.runs;
     total += all;
-    out += fmt::format("{:<9} {:>10g} {:>5} {:>9.0f} {:>11.3g} {:>16.3g} {:>11} {:>11}\n",
-                       r.stage, r.size_ratio, r.runs, r.particles, r.steps,
-                       r.particles * r.steps, duration(r.seconds), duration(all));
+    out += fmt::format("{:<9} {:>10g} {:>5} {:>9.0f} {:>11.3g} {:>16.3g} {:>11} {:>11}\n", r.stage,
+                       r.size_ratio, r.runs, r.particles, r.steps, r.particles * r.steps,
+                       duration(r.seconds), duration(all));
   }
   const int jobs = std::max(1, config.study.jobs);
   out += fmt::format(

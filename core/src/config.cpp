@@ -218,10 +218,11 @@ struct Choice {
   std::string_view name;
   Enum value;
 };
-constexpr Choice<DampingMode> damping_choices[] = {{"viscous", DampingMode::viscous},
-                                                   {"ratio", DampingMode::ratio},
-                                                   {"capped", DampingMode::capped},
-                                                   {"capped_per_mode", DampingMode::capped_per_mode}};
+constexpr Choice<DampingMode> damping_choices[] = {
+    {"viscous", DampingMode::viscous},
+    {"ratio", DampingMode::ratio},
+    {"capped", DampingMode::capped},
+    {"capped_per_mode", DampingMode::capped_per_mode}};
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
                                                  {"local", LiquidMode::local}};
 

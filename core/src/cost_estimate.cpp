@@ -22,7 +22,7 @@ namespace {
 double mean_cube(double d_min, double d_max) {
   if (d_min == d_max) return d_max * d_max * d_max;
   const double norm = 0.5 * (1.0 / (d_min * d_min) - 1.0 / (d_max * d_max));  // int d^-3
-  return (d_max - d_min) / norm;                                             // int d^3 d^-3
+  return (d_max - d_min) / norm;                                              // int d^3 d^-3
 }
 
 // Steps of agglo-pack at the defaults, 2000 particles, seeds 1-3, measured (docs/packing.md):
@@ -85,8 +85,8 @@ double packing_steps(const Config& config) {
   } else {
     for (std::size_t k = 0; k + 1 < n; ++k)
       if (ratio <= m[k + 1].size_ratio) {
-        const double t = std::log(ratio / m[k].size_ratio) /
-                         std::log(m[k + 1].size_ratio / m[k].size_ratio);
+        const double t =
+            std::log(ratio / m[k].size_ratio) / std::log(m[k + 1].size_ratio / m[k].size_ratio);
         steps = std::exp((1.0 - t) * std::log(m[k].steps) + t * std::log(m[k + 1].steps));
         break;
       }
@@ -117,10 +117,10 @@ Throughput measure_throughput(const Config& config, int particles, int threads, 
   ParticleStore granule = fcc_ball(ball, r, -0.002, config.particles.density);
   Random jitter(1);
   for (std::size_t i = 0; i < granule.size(); ++i)
-    granule.set_position(i, granule.position(i) + 0.005 * r *
-                                                      Vec3{jitter.uniform(-1, 1),
-                                                           jitter.uniform(-1, 1),
-                                                           jitter.uniform(-1, 1)});
+    granule.set_position(
+        i,
+        granule.position(i) +
+            0.005 * r * Vec3{jitter.uniform(-1, 1), jitter.uniform(-1, 1), jitter.uniform(-1, 1)});
   const double particle_count = static_cast<double>(granule.size());
   const int warm_up = std::max(10, steps / 10);
 

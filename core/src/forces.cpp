@@ -257,8 +257,8 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
         wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
         continue;
       }
-      const Vec3 vc =
-          (wall.velocity - wall.frame_velocity) - p.velocity(i) - cross(r * p.angular_velocity(i), nw);
+      const Vec3 vc = (wall.velocity - wall.frame_velocity) - p.velocity(i) -
+                      cross(r * p.angular_velocity(i), nw);
       const double vn = dot(vc, nw);
       const Vec3 vt = vc - vn * nw;
       const double m = 1.0 / p.inv_mass[i];

@@ -406,9 +406,9 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
                             &sim};
       // Never backwards: a false jam or a servo swing makes the estimate fall, the work done
       // does not.
-      shown_done = std::max(shown_done, done ? 1.0
-                                             : fraction_done(servo, rest, tuning.rest,
-                                                             config.pack.packing_fraction_start));
+      shown_done = std::max(
+          shown_done,
+          done ? 1.0 : fraction_done(servo, rest, tuning.rest, config.pack.packing_fraction_start));
       progress.fraction_done = shown_done;
       observer(progress);
     }

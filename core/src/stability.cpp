@@ -60,14 +60,12 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
     for (double q : partners) {
       const double m_eff = effective_mass(m, q, s.density);
       const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-      const double gt = s.tangential
-                            ? tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n,
-                                                 c.k_t, m_eff)
-                            : 0.0;
+      const double gt = s.tangential ? tangential_damping(c.damping, c.gamma_t, c.damping_ratio,
+                                                          c.k_n, c.k_t, m_eff)
+                                     : 0.0;
       const bool capping =
           c.damping == DampingMode::capped || c.damping == DampingMode::capped_per_mode;
-      if (capping && (gn < c.gamma_n || gt < c.gamma_t) &&
-          (q == kWall || q >= r))
+      if (capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
         out.capped.push_back({r, q, gn, gt});
       const int z = max_contacts(r, q);
       const double rate = z * std::max(gn, kSphereTangentialMobility * gt) / m;

@@ -52,7 +52,6 @@ struct Throughput {
 
 // Times `steps` steps of each kind on an fcc ball of `particles` spheres of d_max (capped at
 // 4000: the rate per particle hardly changes above a few thousand), at `threads` threads.
-Throughput measure_throughput(const Config& config, int particles, int threads,
-                              int steps = 300);
+Throughput measure_throughput(const Config& config, int particles, int threads, int steps = 300);
 
 }  // namespace agglo

@@ -12,9 +12,9 @@ namespace agglo {
 
 struct PlanarWall {
   std::string name;
-  Vec3 point;           // a point of the plane (m)
-  Vec3 normal;          // unit normal, pointing towards the particles
-  Vec3 velocity;        // prescribed velocity (m/s)
+  Vec3 point;     // a point of the plane (m)
+  Vec3 normal;    // unit normal, pointing towards the particles
+  Vec3 velocity;  // prescribed velocity (m/s)
   // The velocity, at the wall, of a homogeneous (affine) motion that carries the particles
   // outside their stored velocities (m/s): the box servo strains positions affinely, so a particle
   // at rest in that frame moves with the wall and its dashpot must see no relative motion. The
