@@ -123,9 +123,10 @@ struct PackTuning {
   bool fire = true;
   // Background drag while regulating: v and w lose dt / t_drag of themselves every step, t_drag
   // this many contact times sqrt(m/k_n) of a sphere of the mean diameter; 0 = none, the
-  // default: FIRE alone brings the
-  // packing to rest as fast or faster (2000 spheres, seed 1: 49 600 against 48 800 steps at size
-  // ratio 1, 67 800 against 94 300 at 2, 491 000 against 935 000 at 5, drag 0 against 20).
+  // default: FIRE alone brings the packing to rest as fast or faster (2000 spheres, seed 1:
+  // 49 600 against 48 800 steps at size ratio 1, 67 800 against 94 300 at 2, 491 000 against
+  // 935 000 at 5, drag 0 against 20, measured with the mass scaling then under test,
+  // docs/packing.md; with real masses and no drag, 136 000 to 151 000 steps at size ratio 5).
   double drag_contact_times = 0.0;
   int check_every = 100;  // steps between rest checks and progress reports
   std::uint64_t max_steps = 20'000'000;
