@@ -379,7 +379,7 @@ TEST_F(FullDisk, TheRunStopsNamingTheFileAndKeepsWhatItWrote) {
   ASSERT_TRUE(wait_for(pid, std::chrono::minutes(5), status)) << "the run did not stop";
   reaped = true;
   const std::string output = read_all(log);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status) << ": " << output;
   EXPECT_EQ(WEXITSTATUS(status), 1) << output;
   EXPECT_NE(output.find("agglo-compress: error: "), std::string::npos) << output;
   EXPECT_NE(output.find("No space left on device"), std::string::npos) << output;

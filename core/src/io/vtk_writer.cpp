@@ -1,11 +1,8 @@
 #include "agglo/io/vtk_writer.hpp"
 
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -28,6 +25,7 @@
 
 #include "agglo/box.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/io/atomic_file.hpp"
 #include "agglo/stepper.hpp"
 
 namespace agglo::io {
@@ -79,13 +77,16 @@ vtkNew<vtkPoints> particle_centres(const ParticleStore& p) {
   return points;
 }
 
-// Inline binary, never appended (SPEC §6), to a temporary name, renamed once VTK reports success.
+// Inline binary, never appended (SPEC §6). VTK writes the document into memory and the file is
+// written from there by write_file_atomically (a temporary name, renamed once whole): VTK 9.1's
+// own file path crashes when the disk fills in the middle of a piece (it frees position arrays
+// it never allocated, in vtkXMLUnstructuredDataWriter::DeletePositionArrays: a SIGSEGV about one
+// full-disk run in forty), while a full disk on our side is a RunError naming the file.
 void write_polydata(const std::string& path, vtkPolyData* data) {
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
-  const std::string temporary = fmt::format("{}.tmp.{}", path, ::getpid());
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(temporary.c_str());
+  writer->WriteToOutputStringOn();
   writer->SetInputData(data);
   writer->SetDataModeToBinary();
   // LZ4: a frame in a quarter of zlib's time for files 12 % larger (a frame must cost less than
@@ -94,18 +95,11 @@ void write_polydata(const std::string& path, vtkPolyData* data) {
   writer->SetHeaderTypeToUInt64();
   const int ok = writer->Write();
   const unsigned long code = writer->GetErrorCode();
-  if (ok != 1 || code != vtkErrorCode::NoError) {
-    const int err = errno;
-    std::remove(temporary.c_str());
-    throw RunError(fmt::format("writing {} failed: {}{}", path,
-                               vtkErrorCode::GetStringFromErrorCode(code),
-                               err != 0 ? fmt::format(" ({})", std::strerror(err)) : ""));
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(temporary.c_str());
-    throw RunError(fmt::format("cannot rename {} to {}: {}", temporary, path, std::strerror(err)));
-  }
+  if (ok != 1 || code != vtkErrorCode::NoError)
+    throw RunError(fmt::format("writing {} failed: {}", path,
+                               vtkErrorCode::GetStringFromErrorCode(code)));
+  const std::string document = writer->GetOutputString();
+  write_file_atomically(path, [&](std::ostream& s) { s.write(document.data(), document.size()); });
 }
 
 // The pair arrays must describe the current list; they do after every step and every priming.
