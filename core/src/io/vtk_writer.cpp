@@ -1,8 +1,6 @@
 #include "agglo/io/vtk_writer.hpp"
 
-
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <vector>
 
@@ -96,8 +94,8 @@ void write_polydata(const std::string& path, vtkPolyData* data) {
   const int ok = writer->Write();
   const unsigned long code = writer->GetErrorCode();
   if (ok != 1 || code != vtkErrorCode::NoError)
-    throw RunError(fmt::format("writing {} failed: {}", path,
-                               vtkErrorCode::GetStringFromErrorCode(code)));
+    throw RunError(
+        fmt::format("writing {} failed: {}", path, vtkErrorCode::GetStringFromErrorCode(code)));
   const std::string document = writer->GetOutputString();
   write_file_atomically(path, [&](std::ostream& s) { s.write(document.data(), document.size()); });
 }
