@@ -123,7 +123,7 @@ inline constexpr double kSphereTangentialMobility = 3.5;
 // spin. At size ratios 2 and 5 that halves the tangential dashpot of the capped classes, whose
 // rate (counted 3.5x) is what sets the damping limit of the step (stability.hpp), so the step
 // is about twice as long; at 10 µm it also halves Table 1's gamma_t, which is twice critical for
-// that mode. Off by default: docs/convergence.md weighs it.
+// that mode. Off by default: bench/RESULTS.md ("Time to science") has its first look at sigma_p.
 inline double tangential_damping(DampingMode mode, double gamma_t, double zeta, double k_n,
                                  double k_t, double effective_mass) {
   if (mode != DampingMode::capped_per_mode)
