@@ -140,23 +140,33 @@ TEST(GranuleMeasures, InnerPackingFractionMatchesAnIndependentSum) {
   const ParticleStore& g = e.granule;
   const GranuleMeasures m = granule_measures(g);
   EXPECT_DOUBLE_EQ(m.size_ratio, g.max_radius() / g.min_radius());
-  // Independent: D about the centroid, the lens of each particle with the inner sphere (radius
-  // D/2 - d_max) by the cap route, the outer fraction and the mean radius, summed here.
+  // Independent: D = the height along z (SPEC §4.2-4.4: the initial platen gap), the lens of
+  // each particle with the inner sphere (radius D/2 - d_max) about the centroid by the cap
+  // route, the outer fraction and both mean radii, summed here.
   Vec3 c{};
   for (std::size_t i = 0; i < g.size(); ++i)
     c += g.position(i);
   c = (1.0 / double(g.size())) * c;
-  double reach = 0;
-  for (std::size_t i = 0; i < g.size(); ++i)
-    reach = std::max(reach, norm(g.position(i) - c) + g.radius[i]);
+  double z_lo = INFINITY, z_hi = -INFINITY, bound = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    z_lo = std::min(z_lo, g.z[i] - g.radius[i]);
+    z_hi = std::max(z_hi, g.z[i] + g.radius[i]);
+    bound = std::max(bound, norm(g.position(i) - c) + g.radius[i]);
+  }
+  const double reach = (z_hi - z_lo) / 2;
   EXPECT_NEAR(m.diameter, 2 * reach, 1e-12 * reach);
+  EXPECT_LE(reach, bound) << "the height is no longer than the bounding sphere's diameter";
+  EXPECT_GT(reach, 0.9 * bound);
   const double inner = reach - 2 * g.max_radius();
-  double solid_in = 0, solid = 0, radii = 0;
+  double solid_in = 0, solid = 0, radii = 0, r3 = 0, r4 = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
     solid_in += lens_by_caps(inner, g.radius[i], norm(g.position(i) - c));
     solid += 4.0 / 3.0 * std::numbers::pi * std::pow(g.radius[i], 3);
     radii += g.radius[i];
+    r3 += std::pow(g.radius[i], 3);
+    r4 += std::pow(g.radius[i], 4);
   }
+  EXPECT_NEAR(m.volume_mean_radius / (r4 / r3), 1.0, 1e-13);
   EXPECT_NEAR(m.packing_fraction, solid_in / (4.0 / 3.0 * std::numbers::pi * std::pow(inner, 3)),
               1e-12);
   EXPECT_NEAR(m.packing_fraction_outer, solid / (std::numbers::pi / 6 * std::pow(2 * reach, 3)),

@@ -419,6 +419,79 @@ TEST(StudyApp, AggregatesAndTrendsOfSyntheticSummaries) {
               std::sqrt(0.02), 1e-12);
 }
 
+// A study over liquid amounts (study.liquid): one folder of results an amount, every run in the
+// top study.csv, and each trend judged under both mean radii. Synthetic summaries: under the
+// number mean sigma_p/sigma_c stays at 1 from size ratio 1 to 5, under the volume mean it goes
+// from 1 to 1.9 ("nearly doubled"); the debonding-distance runs are 1.2 times stronger.
+TEST(StudyApp, LiquidAmountsEachGetTheirResultsAndEveryConventionIsJudged) {
+  const std::string dir = folder("liquids");
+  fs::remove_all(dir);
+  write_all(dir + "/grid.toml", R"([study]
+friction = [0.4, 1.0]
+size_ratio = [1.0, 5.0]
+samples = 2
+liquid = ["volume_ratio=0.018", "debonding_distance=0.1"]
+)");
+  const fs::path out = dir + "/study";
+  for (const double alpha : {1.0, 5.0})
+    for (int s = 0; s < 2; ++s)
+      for (const auto& [label, factor] : {std::pair{"vr0.018", 1.0}, std::pair{"dd0.1", 1.2}})
+        for (const double mu : {0.4, 1.0}) {
+          const fs::path run = out / fmt::format("runs/sr{}/s{}/{}/mu{:.2f}", alpha, s, label, mu);
+          const double number = factor * (1.0 + 0.01 * s);
+          const double volume = alpha == 1.0 ? number : 1.9 * number;
+          const json summary = {{"peak_found", true},
+                                {"peak_stress_ratio", number},
+                                {"peak_stress_ratio_number", number},
+                                {"peak_stress_ratio_volume", volume},
+                                {"peak_strain", 0.05},
+                                {"peak_stress", 1e4 * number},
+                                {"packing_fraction", alpha == 1.0 ? 0.62 : 0.66},
+                                {"wet_coordination", alpha == 1.0 ? 6.0 : 6.5},
+                                {"wet_coordination_without_rattlers", alpha == 1.0 ? 6.2 : 7.0},
+                                {"liquid_volume_ratio", factor * 0.018},
+                                {"wall_seconds", 1.0}};
+          write_all(run / "compress/summary.json", summary.dump(2));
+        }
+  const test::AppResult r =
+      test::run_app("study", "--config " + dir + "/grid.toml --out " + out.string() +
+                                 " --report-only --gnuplot none");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const Csv csv = read_csv(out / "study.csv");
+  ASSERT_EQ(csv.rows.size(), 16u);
+  std::map<std::string, int> per_amount;
+  for (const auto& row : csv.rows)
+    ++per_amount[row.at("liquid")];
+  EXPECT_EQ(per_amount, (std::map<std::string, int>{{"dd0.1", 8}, {"vr0.018", 8}}));
+
+  const auto doubling = [](const json& study, const std::string& ratio_field) {
+    for (const json& c : study["trends_under_each_convention"])
+      if (c["stress_ratio"] == ratio_field && c["wet_coordination"] == "wet_coordination")
+        for (const json& t : c["trends"])
+          if (t["id"] == "size_ratio_doubling") return t["verdict"].get<std::string>();
+    return std::string("(missing)");
+  };
+  for (const char* label : {"vr0.018", "dd0.1"}) {
+    const json study = read_json(out / label / "study.json");
+    ASSERT_EQ(study["points"].size(), 4u) << label;
+    const json* p = grid_point(study, 5.0, 1.0);
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ((*p)["runs"], 2) << label;
+    EXPECT_EQ(doubling(study, "peak_stress_ratio_number"), "does not hold") << label;
+    EXPECT_EQ(doubling(study, "peak_stress_ratio_volume"), "holds") << label;
+    // Z without rattlers rises with the size ratio here as Z does: structure holds both ways.
+    EXPECT_EQ(verdict(study, "size_ratio_structure"), "holds") << label;
+  }
+  const json dd = read_json(out / "dd0.1/study.json");
+  EXPECT_NEAR((*grid_point(dd, 1.0, 0.4))["peak_stress_ratio"]["mean"].get<double>(), 1.2 * 1.005,
+              1e-12);
+  const std::string report = read_all(out / "report.md");
+  for (const char* text : {"| vr0.018 | dd0.1 |", "peak_stress_ratio_volume, wet_coordination",
+                           "debonding_distance=0.1"})
+    EXPECT_NE(report.find(text), std::string::npos) << text << "\n" << report;
+}
+
 TEST(StudyApp, MissingGnuplotIsReportedAndTablesAreStillWritten) {
   const std::string dir = folder("gnuplot");
   fs::remove_all(dir);

@@ -12,6 +12,7 @@
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
+#include "agglo/measure.hpp"
 #include "cli.hpp"
 
 using namespace agglo;
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     const auto count = static_cast<std::size_t>(config.granule.particles);
     const Extraction e = extract_granule(packing, count, 0.01, input);
     const GranuleMeasures m = granule_measures(e.granule);
+    const Coordination z = contact_coordination(e.granule);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const nlohmann::json report = {{"app", "agglo-extract"},
@@ -47,6 +49,9 @@ int main(int argc, char** argv) {
                                    {"packing_fraction", m.packing_fraction},
                                    {"packing_fraction_outer", m.packing_fraction_outer},
                                    {"mean_radius", m.mean_radius},
+                                   {"volume_mean_radius", m.volume_mean_radius},
+                                   {"contact_coordination", z.all},
+                                   {"contact_coordination_without_rattlers", z.without_rattlers},
                                    {"size_ratio_present", m.size_ratio},
                                    {"cut_radius", e.radius},
                                    {"cut_centre", {e.centre.x, e.centre.y, e.centre.z}},
@@ -60,10 +65,11 @@ int main(int argc, char** argv) {
                             fmt::format("agglo-extract granule from {}", input));
     if (!common.quiet)
       fmt::print(
-          "granule: {} particles, D = {:.4g} m, packing fraction {:.4f} (outer {:.4f}), size "
-          "ratio {:.3g}\nresults in {}/ (granule.xyzr, granule.json)\n",
-          e.granule.size(), m.diameter, m.packing_fraction, m.packing_fraction_outer, m.size_ratio,
-          common.out_dir);
+          "granule: {} particles, D = {:.4g} m (its height; cut with a sphere of radius {:.4g} "
+          "m), packing fraction {:.4f} (outer {:.4f}), size ratio {:.3g}\nresults in {}/ "
+          "(granule.xyzr, granule.json)\n",
+          e.granule.size(), m.diameter, e.radius, m.packing_fraction, m.packing_fraction_outer,
+          m.size_ratio, common.out_dir);
     return 0;
   });
 }

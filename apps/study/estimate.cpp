@@ -31,7 +31,9 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
   const int per_point = std::max(1, threads);
   const Throughput speed = measure_throughput(config, config.granule.particles, per_point);
   const int groups = grid.samples;  // (size ratio, sample) groups per size ratio
-  const int frictions = static_cast<int>(grid.frictions.size());
+  // Points per (size ratio, sample) group: every friction under every liquid amount.
+  const int frictions =
+      static_cast<int>(grid.frictions.size() * std::max<std::size_t>(1, grid.liquids.size()));
   std::vector<Row> rows;
   for (double ratio : grid.size_ratios) {
     Config c = config;

@@ -64,31 +64,70 @@ Grid make_grid(const Config& config) {
   grid.size_ratios = s.size_ratio;
   grid.frictions = s.friction;
   grid.samples = s.samples;
+  grid.liquids = s.liquid;
+  std::map<std::string, std::string> labels;
+  for (const std::string& item : s.liquid) {
+    Config scratch;
+    apply_liquid_amount(scratch, item, "study.liquid");
+    const LiquidConfig& l = scratch.liquid;
+    const std::string label = l.amount == LiquidAmount::volume_ratio
+                                  ? "vr" + number_label(l.volume_ratio, 0)
+                                  : "dd" + number_label(*l.debonding_distance, 0);
+    const auto [it, fresh] = labels.emplace(label, item);
+    if (!fresh)
+      throw InputError(fmt::format(
+          "study.liquid: \"{}\" and \"{}\" share the run folder name {}; list each amount once",
+          it->second, item, label));
+    grid.liquid_labels.push_back(label);
+  }
+  const std::size_t liquids = std::max<std::size_t>(1, s.liquid.size());
   for (std::size_t a = 0; a < s.size_ratio.size(); ++a)
     for (int sample = 0; sample < s.samples; ++sample) {
       const std::size_t leader = grid.points.size();
-      for (std::size_t m = 0; m < s.friction.size(); ++m) {
-        Point p;
-        p.size_index = a;
-        p.friction_index = m;
-        p.sample = sample;
-        p.size_ratio = s.size_ratio[a];
-        p.friction = s.friction[m];
-        p.seed = point_seed(config.run.seed, p.size_ratio, sample);
-        p.name = fmt::format("sr{}/s{}/mu{}", number_label(p.size_ratio, 0), sample,
-                             number_label(p.friction, 2));
-        p.index = grid.points.size();
-        p.leader = leader;
-        grid.points.push_back(p);
-      }
+      for (std::size_t k = 0; k < liquids; ++k)
+        for (std::size_t m = 0; m < s.friction.size(); ++m) {
+          Point p;
+          p.size_index = a;
+          p.friction_index = m;
+          p.liquid_index = k;
+          if (!s.liquid.empty()) p.liquid = grid.liquid_labels[k];
+          p.sample = sample;
+          p.size_ratio = s.size_ratio[a];
+          p.friction = s.friction[m];
+          p.seed = point_seed(config.run.seed, p.size_ratio, sample);
+          const std::string liquid = s.liquid.empty() ? std::string() : grid.liquid_labels[k] + "/";
+          p.name = fmt::format("sr{}/s{}/{}mu{}", number_label(p.size_ratio, 0), sample, liquid,
+                               number_label(p.friction, 2));
+          p.index = grid.points.size();
+          p.leader = leader;
+          grid.points.push_back(p);
+        }
     }
   return grid;
+}
+
+Grid liquid_subgrid(const Grid& grid, std::size_t liquid_index) {
+  Grid sub = grid;
+  sub.liquids = {grid.liquids.at(liquid_index)};
+  sub.liquid_labels = {grid.liquid_labels.at(liquid_index)};
+  sub.points.clear();
+  for (const Point& p : grid.points) {
+    if (p.liquid_index != liquid_index) continue;
+    Point q = p;
+    q.liquid_index = 0;
+    q.index = sub.points.size();
+    q.leader = q.index - q.friction_index;
+    sub.points.push_back(q);
+  }
+  return sub;
 }
 
 Config point_config(const Config& config, const Point& point) {
   Config c = config;
   c.particles.size_ratio = point.size_ratio;
   c.contact.friction = point.friction;
+  if (!config.study.liquid.empty())
+    apply_liquid_amount(c, config.study.liquid.at(point.liquid_index), "study.liquid");
   c.run.seed = point.seed;
   c.study = StudyConfig{};
   c.slurm = SlurmConfig{};

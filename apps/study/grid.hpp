@@ -1,6 +1,9 @@
 #pragma once
-// The grid of a parameter study (SPEC §4.5): friction x size ratio x samples, each point one
-// agglo-run in DIR/runs/sr<size_ratio>/s<sample>/mu<friction>/.
+// The grid of a parameter study (SPEC §4.5): friction x size ratio x samples, and optionally x
+// liquid amounts (study.liquid), each point one agglo-run in
+// DIR/runs/sr<size_ratio>/s<sample>/mu<friction>/ (DIR/runs/sr<size_ratio>/s<sample>/<liquid>/
+// mu<friction>/ with liquid amounts: vr0.018 for "volume_ratio=0.018", dd0.1 for
+// "debonding_distance=0.1").
 //
 // Decisions:
 //  - Folder names carry the values, not their positions (`sr2/s0/mu0.40`), so a grid extended or
@@ -8,9 +11,10 @@
 //    fewest decimals that read back to the same double (friction at least two, so the common grid
 //    0, 0.1 ... 1 sorts and aligns: mu0.00 ... mu1.00); two values with one name are refused.
 //  - The seed of a point is a hash of (run.seed, size ratio value, sample), the same for every
-//    friction of a (size ratio, sample) group: that group shares one packing and granule, as the
-//    paper reuses one packing for every mu. Hashing the value rather than its index in the list
-//    keeps a folder's contents tied to its name when the list is edited. Reruns are identical.
+//    friction (and liquid amount) of a (size ratio, sample) group: that group shares one packing
+//    and granule, as the paper reuses one packing for every mu. Hashing the value rather than its
+//    index in the list keeps a folder's contents tied to its name when the list is edited. Reruns
+//    are identical.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -23,6 +27,8 @@ namespace agglo::study {
 struct Point {
   std::size_t size_index = 0;      // in Grid::size_ratios
   std::size_t friction_index = 0;  // in Grid::frictions
+  std::size_t liquid_index = 0;    // in Grid::liquids (0 when the study sweeps none)
+  std::string liquid;              // its folder name ("dd0.1"), empty when the study sweeps none
   int sample = 0;
   double size_ratio = 1.0;
   double friction = 0.0;
@@ -37,9 +43,16 @@ struct Grid {
   std::vector<double> size_ratios;  // as listed in [study]
   std::vector<double> frictions;
   int samples = 1;
-  // Ordered by size ratio, then sample, then friction: a group's leader comes first.
+  // study.liquid's items and their folder names; empty when the study sweeps no liquid amount.
+  std::vector<std::string> liquids, liquid_labels;
+  // Ordered by size ratio, then sample, then liquid, then friction: a group's leader comes first.
   std::vector<Point> points;
 };
+
+// The points of one liquid amount as a grid of their own (the same size ratios, frictions and
+// samples; points keep their names but are indexed anew): the study's tables, trends and figures
+// are made once per amount on it.
+Grid liquid_subgrid(const Grid& grid, std::size_t liquid_index);
 
 // Checks the [study] grid (non-empty lists, distinct folder names) and builds its points; throws
 // InputError naming the key. The ranges of each value (friction >= 0, size ratio >= 1,
@@ -47,7 +60,7 @@ struct Grid {
 Grid make_grid(const Config& config);
 
 // The configuration agglo-run gets for one point: the study's own with the point's size ratio,
-// friction and seed, and no [study] grid.
+// friction, liquid amount and seed, and no [study] grid.
 Config point_config(const Config& config, const Point& point);
 
 // Fixed-notation text of `value` with at least `min_decimals` decimals and as many more as it

@@ -53,6 +53,49 @@ void lock_folder(const fs::path& out) {
     throw RunError(fmt::format("another agglo-study is running in {}", out.string()));
 }
 
+struct StudyResults {
+  std::vector<Trend> trends;
+  std::string figure_problem;
+  bool drawn_any = false;
+};
+
+// study.csv, study.json, the figures and report.md of one grid into `out`.
+StudyResults write_results(const fs::path& out, const Config& config, const Grid& grid,
+                           const std::vector<RunRecord>& runs,
+                           const std::vector<FailedPoint>& failed, const std::string& gnuplot) {
+  const std::vector<GridPoint> points = aggregate(grid, runs);
+  StudyResults result;
+  result.trends = check_trends(grid, points, runs);
+  write_text(out / "study.csv", study_csv(runs));
+  const FigureResult figures = make_figures(out, grid, points, runs, gnuplot);
+  std::vector<std::string> failed_names;
+  for (const FailedPoint& f : failed)
+    failed_names.push_back(f.name);
+  nlohmann::json summary = study_json(grid, points, failed_names, to_json(result.trends));
+  nlohmann::json conventions = nlohmann::json::array();
+  for (const TrendFields& f : convention_fields())
+    conventions.push_back({{"stress_ratio", f.stress_ratio},
+                           {"wet_coordination", f.wet_coordination},
+                           {"trends", to_json(check_convention_trends(grid, points, f))}});
+  summary["trends_under_each_convention"] = std::move(conventions);
+  nlohmann::json drawn = nlohmann::json::array();
+  for (const Figure& f : figures.figures)
+    if (f.drawn) drawn.push_back(f.name + ".png");
+  result.drawn_any = !drawn.empty();
+  summary["figures"] = {{"drawn", drawn}, {"problem", figures.problem}};
+  nlohmann::json failures = nlohmann::json::array();
+  for (const FailedPoint& f : failed)
+    failures.push_back({{"run", f.name},
+                        {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
+                        {"message", f.message}});
+  summary["failures"] = std::move(failures);
+  write_text(out / "study.json", summary.dump(2) + "\n");
+  write_text(out / "report.md",
+             report_markdown({&config, &grid, &points, &runs, &failed, &result.trends, &figures}));
+  result.figure_problem = figures.problem;
+  return result;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,11 +195,13 @@ int main(int argc, char** argv) {
     if (!report_only) {
       const unsigned cores = std::thread::hardware_concurrency();
       if (!common.quiet) {
-        fmt::print(stderr,
-                   "agglo-study: {} points ({} size ratios x {} samples x {} frictions), {} "
-                   "at once, {} threads each, into {}\n",
-                   grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
-                   config.study.jobs, threads, runs_dir.string());
+        fmt::print(
+            stderr,
+            "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}), {} "
+            "at once, {} threads each, into {}\n",
+            grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
+            grid.liquids.empty() ? "" : fmt::format(" x {} liquid amounts", grid.liquids.size()),
+            config.study.jobs, threads, runs_dir.string());
         if (cores > 0 && threads > 0 && static_cast<unsigned>(config.study.jobs * threads) > cores)
           fmt::print(stderr, "agglo-study: note: {} jobs x {} threads exceed the {} cores\n",
                      config.study.jobs, threads, cores);
@@ -181,6 +226,7 @@ int main(int argc, char** argv) {
 
     std::vector<RunRecord> runs;
     std::vector<FailedPoint> failed;
+    bool drawn_any = false;
     for (const Point& p : grid.points) {
       const Outcome& o = outcomes[p.index];
       if (!report_only && !o.finished()) {
@@ -205,33 +251,63 @@ int main(int argc, char** argv) {
         failed.push_back({p.name, e.what()});
       }
     }
-    const std::vector<GridPoint> points = aggregate(grid, runs);
-    const std::vector<Trend> trends = check_trends(grid, points, runs);
-    write_text(out / "study.csv", study_csv(runs));
-    const FigureResult figures = make_figures(out, grid, points, runs, gnuplot);
-    std::vector<std::string> failed_names;
-    for (const FailedPoint& f : failed)
-      failed_names.push_back(f.name);
-    nlohmann::json summary = study_json(grid, points, failed_names, to_json(trends));
-    nlohmann::json drawn = nlohmann::json::array();
-    for (const Figure& f : figures.figures)
-      if (f.drawn) drawn.push_back(f.name + ".png");
-    summary["figures"] = {{"drawn", drawn}, {"problem", figures.problem}};
-    nlohmann::json failures = nlohmann::json::array();
-    for (const FailedPoint& f : failed)
-      failures.push_back({{"run", f.name},
-                          {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
-                          {"message", f.message}});
-    summary["failures"] = std::move(failures);
-    write_text(out / "study.json", summary.dump(2) + "\n");
-    write_text(out / "report.md",
-               report_markdown({&config, &grid, &points, &runs, &failed, &trends, &figures}));
+    std::string figure_problems;
+    std::vector<Trend> trends;
+    if (grid.liquids.empty()) {
+      const StudyResults r = write_results(out, config, grid, runs, failed, gnuplot);
+      trends = r.trends;
+      figure_problems = r.figure_problem;
+      drawn_any = r.drawn_any;
+    } else {
+      // One set of tables, trends, figures and report per liquid amount, in its own folder;
+      // the top folder gets every run in study.csv and the amounts side by side.
+      write_text(out / "study.csv", study_csv(runs));
+      nlohmann::json by_liquid = nlohmann::json::object();
+      std::vector<LiquidStudy> studies;
+      for (std::size_t k = 0; k < grid.liquids.size(); ++k) {
+        const Grid sub = liquid_subgrid(grid, k);
+        std::vector<RunRecord> sub_runs;
+        for (const RunRecord& r : runs)
+          if (r.point->liquid_index == k) sub_runs.push_back(r);
+        std::vector<FailedPoint> sub_failed;
+        const std::string prefix = grid.liquid_labels[k] + "/";
+        for (const FailedPoint& f : failed)
+          if (f.name.find("/" + prefix) != std::string::npos) sub_failed.push_back(f);
+        Config sub_config = config;
+        apply_liquid_amount(sub_config, grid.liquids[k], "study.liquid");
+        const fs::path dir = out / grid.liquid_labels[k];
+        fs::create_directories(dir);
+        const StudyResults r = write_results(dir, sub_config, sub, sub_runs, sub_failed, gnuplot);
+        if (!r.figure_problem.empty())
+          figure_problems += (figure_problems.empty() ? "" : "\n") + r.figure_problem;
+        drawn_any = drawn_any || r.drawn_any;
+        for (const Trend& t : r.trends) {
+          Trend named = t;
+          named.claim = fmt::format("[{}] {}", grid.liquid_labels[k], t.claim);
+          trends.push_back(named);
+        }
+        studies.push_back({grid.liquid_labels[k], grid.liquids[k], sub, aggregate(sub, sub_runs)});
+        by_liquid[grid.liquid_labels[k]] = {{"liquid", grid.liquids[k]},
+                                            {"folder", grid.liquid_labels[k]}};
+      }
+      std::vector<std::string> failed_names;
+      for (const FailedPoint& f : failed)
+        failed_names.push_back(f.name);
+      nlohmann::json summary = {{"liquid", by_liquid},
+                                {"points", grid.points.size()},
+                                {"finished", runs.size()},
+                                {"failed", failed_names}};
+      write_text(out / "study.json", summary.dump(2) + "\n");
+      write_text(out / "report.md", liquid_report_markdown(config, grid, studies, failed));
+    }
 
     if (!common.quiet) {
       for (const Trend& t : trends)
         fmt::print("{:<14} {}\n", to_string(t.verdict) + ":", t.claim);
       fmt::print("results in {}/ (study.csv, study.json, report.md{})\n", out.string(),
-                 drawn.empty() ? "" : ", fig*.png");
+                 !drawn_any             ? ""
+                 : grid.liquids.empty() ? ", fig*.png"
+                                        : ", one folder of figures a liquid amount");
     }
     std::string problems;
     if (!failed.empty()) {
@@ -240,7 +316,7 @@ int main(int argc, char** argv) {
       for (const FailedPoint& f : failed)
         problems += fmt::format("\n  {}: {}", f.name, f.message);
     }
-    if (!figures.problem.empty()) problems += (problems.empty() ? "" : "\n") + figures.problem;
+    if (!figure_problems.empty()) problems += (problems.empty() ? "" : "\n") + figure_problems;
     if (!problems.empty())
       throw RunError(problems + "\n(study.csv, study.json and report.md hold the rest)");
     return 0;

@@ -29,4 +29,18 @@ struct ReportInput {
 
 std::string report_markdown(const ReportInput& in);
 
+// A study that sweeps liquid amounts (study.liquid): each amount's grid and aggregates.
+struct LiquidStudy {
+  std::string label;  // its folder, "dd0.1"
+  std::string item;   // as study.liquid lists it, "debonding_distance=0.1"
+  Grid grid;          // liquid_subgrid
+  std::vector<GridPoint> points;
+};
+
+// The top report of such a study: the amounts side by side, and every trend that a convention
+// can turn under every amount and convention (each amount's own report is in its folder).
+std::string liquid_report_markdown(const Config& config, const Grid& grid,
+                                   const std::vector<LiquidStudy>& studies,
+                                   const std::vector<FailedPoint>& failed);
+
 }  // namespace agglo::study

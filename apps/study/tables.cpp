@@ -144,7 +144,10 @@ std::string study_csv(const std::vector<RunRecord>& runs) {
     add(fields, r.summary, false);
   for (const RunRecord& r : runs)
     add(granule_fields, r.granule, true);
-  std::string out = "run,size_ratio,sample,friction,seed";
+  const bool liquids = std::any_of(runs.begin(), runs.end(),
+                                   [](const RunRecord& r) { return !r.point->liquid.empty(); });
+  std::string out = liquids ? "run,size_ratio,sample,liquid,friction,seed"
+                            : "run,size_ratio,sample,friction,seed";
   for (const std::string& f : fields) {
     out += ',';
     out += f;
@@ -161,7 +164,11 @@ std::string study_csv(const std::vector<RunRecord>& runs) {
   };
   for (const RunRecord& r : runs) {
     const Point& p = *r.point;
-    out += fmt::format("{},{},{},{},{}", p.name, p.size_ratio, p.sample, p.friction, p.seed);
+    if (liquids)
+      out += fmt::format("{},{},{},{},{},{}", p.name, p.size_ratio, p.sample, p.liquid, p.friction,
+                         p.seed);
+    else
+      out += fmt::format("{},{},{},{},{}", p.name, p.size_ratio, p.sample, p.friction, p.seed);
     for (const std::string& f : fields)
       cell(r.summary, f);
     for (const std::string& f : granule_fields)

@@ -38,10 +38,22 @@ struct Stat {
 Stat statistics(const std::vector<double>& values);
 
 // The summary fields aggregated per grid point: the four of SPEC §4.5 first, then two that the
-// report uses (the peak in Pa, for SPEC §5's wording, and the contact coordination).
-inline constexpr std::array<const char*, 6> kAggregated = {
-    "peak_stress_ratio", "peak_strain", "packing_fraction",
-    "wet_coordination",  "peak_stress", "contact_coordination"};
+// report uses (the peak in Pa, for SPEC §5's wording, and the contact coordination), then the
+// same under both mean radii and Z without rattlers (the conventions of SPEC §4.4), and how
+// much liquid the granule held (SPEC §3).
+inline constexpr std::array<const char*, 12> kAggregated = {
+    "peak_stress_ratio",
+    "peak_strain",
+    "packing_fraction",
+    "wet_coordination",
+    "peak_stress",
+    "contact_coordination",
+    "peak_stress_ratio_number",
+    "peak_stress_ratio_volume",
+    "wet_coordination_without_rattlers",
+    "liquid_volume_ratio",
+    "liquid_rupture_distance_over_d_max",
+    "liquid_pendular_fraction_at_activation"};
 
 struct GridPoint {
   std::size_t size_index = 0, friction_index = 0;
@@ -55,7 +67,8 @@ struct GridPoint {
 // Per (size ratio, friction) in grid order; a grid point with no finished run has count 0.
 std::vector<GridPoint> aggregate(const Grid& grid, const std::vector<RunRecord>& runs);
 
-// study.csv: columns run, size_ratio, sample, friction, seed, then every field found in the
+// study.csv: columns run, size_ratio, sample, (liquid, when the study sweeps amounts,) friction,
+// seed, then every field found in the
 // summaries (in the order of the first summary, fields only later ones hold appended), then the
 // numbers and flags of granule.json as granule_<field>; numbers in the shortest text that reads
 // back to the same double.

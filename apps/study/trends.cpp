@@ -246,7 +246,8 @@ std::string listing(const Series& s) {
   return out;
 }
 
-Trend size_strength_trend(const Grid& grid, const std::vector<GridPoint>& points) {
+Trend size_strength_trend(const Grid& grid, const std::vector<GridPoint>& points,
+                          const TrendFields& f) {
   Trend t;
   t.id = "size_ratio_strength";
   const double mu = grid.frictions[highest_friction(grid)];
@@ -256,7 +257,7 @@ Trend size_strength_trend(const Grid& grid, const std::vector<GridPoint>& points
       "from each size ratio to the next (the paper's Fig. 5a plots σ_p/σ_c; σ_p in Pa "
       "is shown too, but σ_c = γ_s/<R> itself grows with the size ratio)",
       mu);
-  const Series s = by_size_ratio(grid, points, "peak_stress_ratio");
+  const Series s = by_size_ratio(grid, points, f.stress_ratio);
   const Series pa = by_size_ratio(grid, points, "peak_stress");
   if (s.alpha.size() < 2) {
     t.numbers.push_back("needs finished runs at two size ratios or more");
@@ -271,7 +272,7 @@ Trend size_strength_trend(const Grid& grid, const std::vector<GridPoint>& points
   return t;
 }
 
-Trend doubling_trend(const Grid& grid, const std::vector<GridPoint>& points) {
+Trend doubling_trend(const Grid& grid, const std::vector<GridPoint>& points, const TrendFields& f) {
   Trend t;
   t.id = "size_ratio_doubling";
   const double mu = grid.frictions[highest_friction(grid)];
@@ -280,7 +281,7 @@ Trend doubling_trend(const Grid& grid, const std::vector<GridPoint>& points) {
       "at μ = {}, mean σ_p/σ_c at size ratio 5 over that at size ratio 1 lies in "
       "[{}, {}]",
       mu, kDoubleLow, kDoubleHigh);
-  const Series s = by_size_ratio(grid, points, "peak_stress_ratio");
+  const Series s = by_size_ratio(grid, points, f.stress_ratio);
   double one = NAN, five = NAN;
   for (std::size_t i = 0; i < s.alpha.size(); ++i) {
     if (s.alpha[i] == 1.0) one = s.value[i];
@@ -298,17 +299,18 @@ Trend doubling_trend(const Grid& grid, const std::vector<GridPoint>& points) {
   return t;
 }
 
-Trend structure_trend(const Grid& grid, const std::vector<GridPoint>& points) {
+Trend structure_trend(const Grid& grid, const std::vector<GridPoint>& points,
+                      const TrendFields& f) {
   Trend t;
   t.id = "size_ratio_structure";
   const double mu = grid.frictions[highest_friction(grid)];
   t.claim = "Packing fraction Φ and wet coordination Z both increase with the size ratio.";
   t.criterion = fmt::format(
       "at μ = {} (as in Fig. 5), the means of Φ (summary packing_fraction) and of Z "
-      "(wet_coordination) each increase strictly from each size ratio to the next",
-      mu);
+      "({}) each increase strictly from each size ratio to the next",
+      mu, f.wet_coordination);
   const Series phi = by_size_ratio(grid, points, "packing_fraction");
-  const Series z = by_size_ratio(grid, points, "wet_coordination");
+  const Series z = by_size_ratio(grid, points, f.wet_coordination);
   if (phi.alpha.size() < 2 || z.alpha.size() < 2) {
     t.numbers.push_back("needs finished runs at two size ratios or more");
     return t;
@@ -330,20 +332,24 @@ Trend structure_trend(const Grid& grid, const std::vector<GridPoint>& points) {
   return t;
 }
 
-Trend rumpf_trend(const std::vector<GridPoint>& points) {
+Trend rumpf_trend(const Grid& grid, const std::vector<GridPoint>& points, const TrendFields& f) {
   Trend t;
   t.id = "rumpf";
   t.claim = "σ_p is of the order of σ_c: the Rumpf-type estimate Φ Z / 2 gives about 1–3.";
   t.criterion = fmt::format(
-      "at every grid point with finished runs, the estimate R = Φ Z / 2 (means) lies in "
-      "[{}, {}] and the measured mean σ_p/σ_c lies within a factor {} of R",
-      kRumpfLow, kRumpfHigh, kRumpfFactor);
+      "at every grid point with finished runs and μ >= {} (frictionless granules are outside "
+      "Rumpf's argument), the estimate R = Φ Z / 2 (means, Z = {}) lies in [{}, {}] and the "
+      "measured mean {} lies within a factor {} of R",
+      kLevelFriction, f.wet_coordination, kRumpfLow, kRumpfHigh, f.stress_ratio, kRumpfFactor);
   int checked = 0, good = 0, unmeasured = 0;
   double s_min = INFINITY, s_max = -INFINITY, r_min = INFINITY, r_max = -INFINITY;
   double q_min = INFINITY, q_max = -INFINITY;
+  // measured / estimate per size ratio, in increasing size ratio: (min, max) over frictions
+  std::vector<std::pair<double, double>> per_size(grid.size_ratios.size(), {INFINITY, -INFINITY});
   for (const GridPoint& g : points) {
-    const double s = mean_of(&g, "peak_stress_ratio");
-    const double r = mean_of(&g, "packing_fraction") * mean_of(&g, "wet_coordination") / 2.0;
+    if (g.friction < kLevelFriction - 1e-12) continue;
+    const double s = mean_of(&g, f.stress_ratio);
+    const double r = mean_of(&g, "packing_fraction") * mean_of(&g, f.wet_coordination) / 2.0;
     if (!std::isfinite(s) || !std::isfinite(r)) continue;
     if (r <= 0) {
       ++unmeasured;
@@ -355,9 +361,13 @@ Trend rumpf_trend(const std::vector<GridPoint>& points) {
     s_min = std::min(s_min, s), s_max = std::max(s_max, s);
     r_min = std::min(r_min, r), r_max = std::max(r_max, r);
     q_min = std::min(q_min, q), q_max = std::max(q_max, q);
+    auto& [lo, hi] = per_size[g.size_index];
+    lo = std::min(lo, q), hi = std::max(hi, q);
   }
   if (checked == 0) {
-    t.numbers.push_back(unmeasured > 0 ? kPhiMissing : "no grid point with finished runs");
+    t.numbers.push_back(unmeasured > 0 ? kPhiMissing
+                                       : fmt::format("no grid point with finished runs at μ >= {}",
+                                                     kLevelFriction));
     return t;
   }
   t.verdict = good == checked ? Verdict::holds : Verdict::fails;
@@ -365,6 +375,14 @@ Trend rumpf_trend(const std::vector<GridPoint>& points) {
                fmt::format("measured σ_p/σ_c from {} to {}", num(s_min), num(s_max)),
                fmt::format("Rumpf estimate Φ Z / 2 from {} to {}", num(r_min), num(r_max)),
                fmt::format("measured / estimate from {} to {}", num(q_min), num(q_max))};
+  nlohmann::json by_size = nlohmann::json::array();
+  for (const std::size_t a : sorted_indices(grid.size_ratios)) {
+    const auto [lo, hi] = per_size[a];
+    if (!(lo <= hi)) continue;
+    t.numbers.push_back(fmt::format("measured / estimate at size ratio {}: {}", grid.size_ratios[a],
+                                    lo == hi ? num(lo) : num(lo) + " to " + num(hi)));
+    by_size.push_back({{"size_ratio", grid.size_ratios[a]}, {"min", lo}, {"max", hi}});
+  }
   if (unmeasured > 0)
     t.numbers.push_back(
         fmt::format("{} grid points left out: Φ is 0 there (not measured)", unmeasured));
@@ -372,7 +390,8 @@ Trend rumpf_trend(const std::vector<GridPoint>& points) {
             {"points_meeting_criterion", good},
             {"measured", {s_min, s_max}},
             {"estimate", {r_min, r_max}},
-            {"measured_over_estimate", {q_min, q_max}}};
+            {"measured_over_estimate", {q_min, q_max}},
+            {"measured_over_estimate_by_size_ratio", by_size}};
   return t;
 }
 
@@ -380,12 +399,27 @@ Trend rumpf_trend(const std::vector<GridPoint>& points) {
 
 std::vector<Trend> check_trends(const Grid& grid, const std::vector<GridPoint>& points,
                                 const std::vector<RunRecord>& runs) {
+  const TrendFields f;
   return {peak_trend(runs),
           friction_trend(grid, points),
-          size_strength_trend(grid, points),
-          doubling_trend(grid, points),
-          structure_trend(grid, points),
-          rumpf_trend(points)};
+          size_strength_trend(grid, points, f),
+          doubling_trend(grid, points, f),
+          structure_trend(grid, points, f),
+          rumpf_trend(grid, points, f)};
+}
+
+std::vector<Trend> check_convention_trends(const Grid& grid, const std::vector<GridPoint>& points,
+                                           const TrendFields& fields) {
+  return {size_strength_trend(grid, points, fields), doubling_trend(grid, points, fields),
+          structure_trend(grid, points, fields), rumpf_trend(grid, points, fields)};
+}
+
+std::vector<TrendFields> convention_fields() {
+  std::vector<TrendFields> all;
+  for (const char* ratio : {"peak_stress_ratio_number", "peak_stress_ratio_volume"})
+    for (const char* z : {"wet_coordination", "wet_coordination_without_rattlers"})
+      all.push_back({ratio, z});
+  return all;
 }
 
 std::string to_string(Trend::Verdict verdict) {

@@ -21,8 +21,22 @@ struct Trend {
   nlohmann::json data;               // the same, for study.json
 };
 
+// The summary fields a trend reads: which sigma_p/sigma_c (the configured mean's, or a named
+// one) and which Z (all bonds, or without the particles with fewer than two).
+struct TrendFields {
+  const char* stress_ratio = "peak_stress_ratio";
+  const char* wet_coordination = "wet_coordination";
+};
+
+// Every trend of SPEC §5 under the configured conventions (peak_stress_ratio, Z of all bonds).
 std::vector<Trend> check_trends(const Grid& grid, const std::vector<GridPoint>& points,
                                 const std::vector<RunRecord>& runs);
+
+// The trends that the conventions can turn (the size-ratio ones and Rumpf's) under `fields`.
+std::vector<Trend> check_convention_trends(const Grid& grid, const std::vector<GridPoint>& points,
+                                           const TrendFields& fields);
+// The four combinations: number and volume mean radius x Z of all bonds and without rattlers.
+std::vector<TrendFields> convention_fields();
 
 std::string to_string(Trend::Verdict verdict);  // "holds", "does not hold", "not checked"
 nlohmann::json to_json(const std::vector<Trend>& trends);

@@ -18,7 +18,7 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kProtocolTag = 0x41435032;  // "ACP2"
+constexpr std::uint32_t kProtocolTag = 0x41435033;  // "ACP3"
 constexpr std::uint64_t kRelaxCheckEvery = 100;
 constexpr double kRelaxEnergyFraction = 1e-4;
 
@@ -40,17 +40,19 @@ double highest_surface(const ParticleStore& p) {
 std::string series_header() {
   return "step,time,strain,gap,force_top,force_bottom,stress_wall,stress_internal,"
          "stress_internal_sphere,stress_ratio,wet_coordination,contact_coordination,bonds,"
-         "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit,packing_fraction";
+         "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit,packing_fraction,"
+         "stress_ratio_number,stress_ratio_volume,wet_coordination_without_rattlers";
 }
 
 std::string series_line(const SeriesRow& r) {
   return fmt::format(
       "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-      "{},{},{},{:.17g},{:.17g},{:.17g},{:.17g}",
+      "{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
       r.step, r.time, r.strain, r.gap, r.force_top, r.force_bottom, r.stress_wall,
       r.stress_internal, r.stress_internal_sphere, r.stress_ratio, r.wet_coordination,
       r.contact_coordination, r.bonds, r.bonds_formed, r.bonds_broken, r.kinetic_energy,
-      r.liquid_total, r.liquid_audit, r.packing_fraction);
+      r.liquid_total, r.liquid_audit, r.packing_fraction, r.stress_ratio_number,
+      r.stress_ratio_volume, r.wet_coordination_without_rattlers);
 }
 
 CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : config_(config) {
@@ -75,7 +77,10 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   for (double r : granule.radius)
     sum_r += r;
   mean_radius_ = sum_r / static_cast<double>(granule.size());
-  liquid_volume_ = agglo::liquid_volume(granule, config.liquid.volume_ratio);
+  volume_mean_radius_ = granule_measures(granule).volume_mean_radius;
+  const double solid = agglo::liquid_volume(granule, 1.0);
+  if (config.liquid.amount == LiquidAmount::volume_ratio)
+    liquid_volume_ = agglo::liquid_volume(granule, config.liquid.volume_ratio);
   const double z_lo = lowest_surface(granule), z_hi = highest_surface(granule);
 
   const double skin = Simulation::default_skin(granule);
@@ -92,6 +97,11 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   bottom_ = sim_->add_wall(bottom);
   top_ = sim_->add_wall(top);
 
+  if (config.liquid.amount == LiquidAmount::debonding_distance)
+    liquid_volume_ = liquid_volume_for_rupture_distance(
+        *sim_, *config.liquid.debonding_distance * config.particles.d_max,
+        config.capillary.contact_angle);
+  liquid_volume_ratio_ = liquid_volume_ / solid;
   if (liquid_volume_ > 0.0) {
     LiquidParams lp;
     lp.mode = config.liquid.mode;
@@ -99,6 +109,9 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
     lp.update_every = config.liquid.update_every;
     lp.contact_angle = config.capillary.contact_angle;
     sim_->activate_liquid(lp);
+    activation_rupture_distance_ = sim_->liquid()->longest_rupture_distance(*sim_);
+    activation_bonds_ = sim_->liquid()->counters(*sim_).bonds;
+    pendular_ = pendular_check(*sim_);
   }
   derive(config);
 }
@@ -107,8 +120,10 @@ void CompressionTest::derive(const Config& config) {
   const double kappa_r = config.capillary.kappa_value() * mean_radius_;
   relax_energy_ = kRelaxEnergyFraction * kappa_r * kappa_r / (2.0 * config.contact.k_n);
   relax_steps_max_ = static_cast<std::uint64_t>(std::ceil(config.compress.relax_time / limits_.dt));
-  sigma_c_ = config.capillary.surface_tension / mean_radius_;
-  if (!config.compress.platen_speed && !(sigma_c_ > 0.0))
+  sigma_c_number_ = config.capillary.surface_tension / mean_radius_;
+  sigma_c_volume_ = config.capillary.surface_tension / volume_mean_radius_;
+  sigma_c_ = config.measure.mean_radius == MeanRadius::volume ? sigma_c_volume_ : sigma_c_number_;
+  if (!config.compress.platen_speed && !(sigma_c_number_ > 0.0))
     throw InputError(
         "compress.inertial_number needs capillary.surface_tension > 0 (sigma_c = gamma_s / <R>); "
         "set compress.platen_speed instead");
@@ -158,26 +173,30 @@ void CompressionTest::start_loading() {
   if (config_.compress.platen_speed) {
     platen_speed_ = *config_.compress.platen_speed;
   } else {
-    // I = strain rate <d> sqrt(rho / sigma_c) (SPEC §4.3), strain rate = v_p / h_0.
-    const double rate = config_.compress.inertial_number /
-                        (2.0 * mean_radius_ * std::sqrt(config_.particles.density / sigma_c_));
+    // I = strain rate <d> sqrt(rho / sigma_c) (SPEC §4.3), strain rate = v_p / h_0, on the
+    // number mean whichever mean normalises the stress (measure.mean_radius changes no run).
+    const double rate =
+        config_.compress.inertial_number /
+        (2.0 * mean_radius_ * std::sqrt(config_.particles.density / sigma_c_number_));
     platen_speed_ = rate * h0_;
   }
-  inertial_number_ = sigma_c_ > 0.0 ? platen_speed_ / h0_ * 2.0 * mean_radius_ *
-                                          std::sqrt(config_.particles.density / sigma_c_)
-                                    : 0.0;
+  inertial_number_ = sigma_c_number_ > 0.0
+                         ? platen_speed_ / h0_ * 2.0 * mean_radius_ *
+                               std::sqrt(config_.particles.density / sigma_c_number_)
+                         : 0.0;
   sim.walls()[top_].velocity = {0, 0, -platen_speed_};
   const double travel = h0_ * (1.0 - std::exp(-config_.compress.strain_max));
   loading_steps_ = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::ceil(travel / platen_speed_ / sim.dt())));
   load_start_step_ = sim.steps_done();
   phase_ = Phase::load;
-  const GranuleMeasures granule = granule_measures(sim.particles());
+  const GranuleMeasures granule = granule_measures(sim.particles(), diameter_);
   start_phi_ = granule.packing_fraction;
   start_phi_outer_ = granule.packing_fraction_outer;
   if (const LiquidBonds* l = sim.liquid()) {
     const LiquidCounters c = l->counters(sim);
     start_wet_z_ = c.wet_coordination;
+    start_wet_z_without_rattlers_ = c.wet_coordination_without_rattlers;
     start_contact_z_ = c.contact_coordination;
   } else {
     start_contact_z_ = 2.0 * static_cast<double>(contact_count(sim.pair_forces())) /
@@ -221,12 +240,15 @@ SeriesRow CompressionTest::measure() const {
   r.stress_internal = moment / (area * r.gap);
   r.stress_internal_sphere = moment / (std::numbers::pi * std::pow(diameter_, 3) / 6.0);
   r.stress_ratio = sigma_c_ > 0.0 ? r.stress_wall / sigma_c_ : 0.0;
+  r.stress_ratio_number = sigma_c_number_ > 0.0 ? r.stress_wall / sigma_c_number_ : 0.0;
+  r.stress_ratio_volume = sigma_c_volume_ > 0.0 ? r.stress_wall / sigma_c_volume_ : 0.0;
   r.kinetic_energy = kinetic_energy(sim.particles());
-  r.packing_fraction = granule_measures(sim.particles()).packing_fraction;
+  r.packing_fraction = granule_measures(sim.particles(), diameter_).packing_fraction;
   const double n = static_cast<double>(sim.particles().size());
   if (const LiquidBonds* l = sim.liquid()) {
     const LiquidCounters c = l->counters(sim);
     r.wet_coordination = c.wet_coordination;
+    r.wet_coordination_without_rattlers = c.wet_coordination_without_rattlers;
     r.contact_coordination = c.contact_coordination;
     r.bonds = c.bonds;
     r.bonds_formed = c.formed;
@@ -251,9 +273,26 @@ nlohmann::json CompressionTest::protocol_json() const {
           {"relax_energy_threshold_per_particle", relax_energy_},
           {"sigma_c", sigma_c_},
           {"mean_radius", mean_radius_},
+          {"liquid", liquid_json()},
           {"liquid_volume", liquid_volume_},
           {"stability", limits_.to_json()},
           {"peak_smoothing_half_window_rows", peak_half_window(series_.size())}};
+}
+
+nlohmann::json CompressionTest::liquid_json() const {
+  nlohmann::json j = {
+      {"amount", to_string(config_.liquid.amount)},
+      {"liquid_volume", liquid_volume_},
+      {"volume_ratio", liquid_volume_ratio_},
+      {"rupture_distance_at_activation", activation_rupture_distance_},
+      {"rupture_distance_over_d_max", activation_rupture_distance_ / config_.particles.d_max},
+      {"bonds_at_activation", activation_bonds_},
+      {"pendular_limit", kPendularVolumeLimit},
+      {"pendular_fraction_at_activation", pendular_.pendular_fraction},
+      {"largest_bond_volume_over_r_min_cubed", pendular_.largest}};
+  if (config_.liquid.debonding_distance)
+    j["debonding_distance"] = *config_.liquid.debonding_distance;
+  return j;
 }
 
 nlohmann::json CompressionTest::summary_json() const {
@@ -267,27 +306,41 @@ nlohmann::json CompressionTest::summary_json() const {
   const double particle_steps =
       static_cast<double>(sim.particles().size()) * static_cast<double>(sim.steps_done());
   const LiquidBonds* l = sim.liquid();
-  return {{"peak_found", peak.found},
-          {"peak_stress", peak.value},
-          {"peak_stress_ratio", sigma_c_ > 0.0 ? peak.value / sigma_c_ : 0.0},
-          {"peak_strain", peak.strain},
-          {"sigma_c", sigma_c_},
-          {"packing_fraction", start_phi_},
-          {"packing_fraction_outer", start_phi_outer_},
-          {"wet_coordination", start_wet_z_},
-          {"contact_coordination", start_contact_z_},
-          {"particles", sim.particles().size()},
-          {"diameter", diameter_},
-          {"mean_radius", mean_radius_},
-          {"liquid_volume", liquid_volume_},
-          {"liquid_audit_max_rel_error", l ? l->max_audit_error() : 0.0},
-          {"inertial_number", inertial_number_},
-          {"platen_speed", platen_speed_},
-          {"dt", sim.dt()},
-          {"steps", sim.steps_done()},
-          {"wall_seconds", wall_seconds_},
-          {"particle_steps_per_second", wall_seconds_ > 0 ? particle_steps / wall_seconds_ : 0.0},
-          {"lost_bonds", sim.lost_bonds()}};
+  const auto ratio = [&](double sigma_c) { return sigma_c > 0.0 ? peak.value / sigma_c : 0.0; };
+  nlohmann::json summary = {
+      {"peak_found", peak.found},
+      {"peak_stress", peak.value},
+      {"peak_stress_ratio", ratio(sigma_c_)},
+      {"peak_stress_ratio_number", ratio(sigma_c_number_)},
+      {"peak_stress_ratio_volume", ratio(sigma_c_volume_)},
+      {"peak_strain", peak.strain},
+      {"sigma_c", sigma_c_},
+      {"sigma_c_number", sigma_c_number_},
+      {"sigma_c_volume", sigma_c_volume_},
+      {"mean_radius_convention", to_string(config_.measure.mean_radius)},
+      {"packing_fraction", start_phi_},
+      {"packing_fraction_outer", start_phi_outer_},
+      {"wet_coordination", start_wet_z_},
+      {"wet_coordination_without_rattlers", start_wet_z_without_rattlers_},
+      {"contact_coordination", start_contact_z_},
+      {"particles", sim.particles().size()},
+      {"diameter", diameter_},
+      {"mean_radius", mean_radius_},
+      {"volume_mean_radius", volume_mean_radius_},
+      {"liquid_volume", liquid_volume_},
+      {"liquid_audit_max_rel_error", l ? l->max_audit_error() : 0.0},
+      {"inertial_number", inertial_number_},
+      {"platen_speed", platen_speed_},
+      {"dt", sim.dt()},
+      {"steps", sim.steps_done()},
+      {"wall_seconds", wall_seconds_},
+      {"particle_steps_per_second", wall_seconds_ > 0 ? particle_steps / wall_seconds_ : 0.0},
+      {"lost_bonds", sim.lost_bonds()}};
+  // The liquid record flat, "liquid_" before each name: study.csv takes one column a field.
+  const nlohmann::json liquid = liquid_json();
+  for (const auto& [name, value] : liquid.items())
+    if (name != "liquid_volume") summary["liquid_" + name] = value;
+  return summary;
 }
 
 std::string CompressionTest::save() const {
@@ -300,10 +353,30 @@ std::string CompressionTest::save() const {
   w.put(static_cast<std::uint8_t>(relaxed_ ? 1 : 0));
   w.put<std::uint64_t>(top_);
   w.put<std::uint64_t>(bottom_);
-  for (double v :
-       {h0_, diameter_, mean_radius_, sigma_c_, platen_speed_, inertial_number_, liquid_volume_,
-        relax_energy_, start_phi_, start_phi_outer_, start_wet_z_, start_contact_z_, wall_seconds_})
+  for (double v : {h0_,
+                   diameter_,
+                   mean_radius_,
+                   sigma_c_,
+                   platen_speed_,
+                   inertial_number_,
+                   liquid_volume_,
+                   relax_energy_,
+                   start_phi_,
+                   start_phi_outer_,
+                   start_wet_z_,
+                   start_contact_z_,
+                   wall_seconds_,
+                   volume_mean_radius_,
+                   sigma_c_number_,
+                   sigma_c_volume_,
+                   liquid_volume_ratio_,
+                   activation_rupture_distance_,
+                   start_wet_z_without_rattlers_,
+                   pendular_.pendular_fraction,
+                   pendular_.largest})
     w.put(v);
+  w.put<std::uint64_t>(activation_bonds_);
+  w.put<std::uint64_t>(pendular_.bonds);
   for (std::uint64_t v : {relax_steps_max_, load_start_step_, loading_steps_})
     w.put(v);
   w.put_vector(series_);
@@ -333,11 +406,30 @@ std::unique_ptr<CompressionTest> CompressionTest::load(const std::string& payloa
   t->bottom_ = r.get<std::uint64_t>();
   if (t->top_ >= t->sim_->walls().size() || t->bottom_ >= t->sim_->walls().size())
     throw InputError(origin + ": damaged (platens)");
-  for (double* v :
-       {&t->h0_, &t->diameter_, &t->mean_radius_, &t->sigma_c_, &t->platen_speed_,
-        &t->inertial_number_, &t->liquid_volume_, &t->relax_energy_, &t->start_phi_,
-        &t->start_phi_outer_, &t->start_wet_z_, &t->start_contact_z_, &t->wall_seconds_})
+  for (double* v : {&t->h0_,
+                    &t->diameter_,
+                    &t->mean_radius_,
+                    &t->sigma_c_,
+                    &t->platen_speed_,
+                    &t->inertial_number_,
+                    &t->liquid_volume_,
+                    &t->relax_energy_,
+                    &t->start_phi_,
+                    &t->start_phi_outer_,
+                    &t->start_wet_z_,
+                    &t->start_contact_z_,
+                    &t->wall_seconds_,
+                    &t->volume_mean_radius_,
+                    &t->sigma_c_number_,
+                    &t->sigma_c_volume_,
+                    &t->liquid_volume_ratio_,
+                    &t->activation_rupture_distance_,
+                    &t->start_wet_z_without_rattlers_,
+                    &t->pendular_.pendular_fraction,
+                    &t->pendular_.largest})
     *v = r.get<double>();
+  t->activation_bonds_ = r.get<std::uint64_t>();
+  t->pendular_.bonds = r.get<std::uint64_t>();
   for (std::uint64_t* v : {&t->relax_steps_max_, &t->load_start_step_, &t->loading_steps_})
     *v = r.get<std::uint64_t>();
   r.get_vector(t->series_);

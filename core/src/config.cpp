@@ -225,6 +225,11 @@ constexpr Choice<DampingMode> damping_choices[] = {
     {"capped_per_mode", DampingMode::capped_per_mode}};
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
                                                  {"local", LiquidMode::local}};
+constexpr Choice<LiquidAmount> amount_choices[] = {
+    {"volume_ratio", LiquidAmount::volume_ratio},
+    {"debonding_distance", LiquidAmount::debonding_distance}};
+constexpr Choice<MeanRadius> mean_radius_choices[] = {{"number", MeanRadius::number},
+                                                      {"volume", MeanRadius::volume}};
 
 template <class Enum, std::size_t N>
 Enum read_choice(const toml::node& node, const Source& source, const Choice<Enum> (&choices)[N]) {
@@ -390,6 +395,45 @@ Key seed_key() {
           [](const Config& c) { return fmt::format("{}", c.run.seed); }};
 }
 
+// While a configuration loads, liquid.volume_ratio is NaN until a file or override gives it (or
+// after "auto"), so that finish() can tell a given ratio from the default: liquid.amount =
+// "debonding_distance" with a ratio given too is a slip (which amount was meant?), refused.
+constexpr double kNotGiven = std::numeric_limits<double>::quiet_NaN();
+constexpr Range debonding_range{0.0, 1.0, true, true, "in (0, 1)"};
+
+Key volume_ratio_key() {
+  return {"volume_ratio",
+          [](Config& c, const toml::node& n, const Source& s) {
+            if (!n.is_number() && (n.is_string() || s.raw) && read_string(n, s) == "auto")
+              c.liquid.volume_ratio = kNotGiven;
+            else
+              c.liquid.volume_ratio = read_double(n, s, non_negative, "");
+          },
+          [](const Config& c) -> std::optional<std::string> {
+            if (c.liquid.amount != LiquidAmount::volume_ratio) return std::nullopt;
+            return format_double(c.liquid.volume_ratio);
+          }};
+}
+
+// study.liquid: each item is checked where it is written, as the key it names would be.
+Key liquid_list_key() {
+  return {"liquid",
+          [](Config& c, const toml::node& n, const Source& s) {
+            const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
+            std::vector<std::string> items = read_list<std::string>(n, item_source, read_string);
+            for (std::size_t i = 0; i < items.size(); ++i) {
+              Config scratch;
+              apply_liquid_amount(
+                  scratch, items[i],
+                  items.size() > 1 ? fmt::format("{}: item {}", s.subject, i + 1) : s.subject);
+            }
+            c.study.liquid = std::move(items);
+          },
+          [](const Config& c) {
+            return format_list(c.study.liquid, [](const std::string& v) { return quote(v); });
+          }};
+}
+
 std::vector<Section> make_schema() {
   using C = Config;
   constexpr double half_pi = std::numbers::pi / 2;
@@ -416,9 +460,13 @@ std::vector<Section> make_schema() {
         real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor, positive,
                  "")}},
       {"liquid",
-       {real_key("volume_ratio", &C::liquid, &LiquidConfig::volume_ratio, non_negative, ""),
+       {choice_key("amount", &C::liquid, &LiquidConfig::amount, amount_choices), volume_ratio_key(),
+        optional_real_key("debonding_distance", &C::liquid, &LiquidConfig::debonding_distance,
+                          debonding_range, "a fraction of d_max", false),
         choice_key("mode", &C::liquid, &LiquidConfig::mode, liquid_choices),
         integer_key("update_every", &C::liquid, &LiquidConfig::update_every, 1)}},
+      {"measure",
+       {choice_key("mean_radius", &C::measure, &MeasureConfig::mean_radius, mean_radius_choices)}},
       {"pack",
        {integer_key("particles", &C::pack, &PackConfig::particles, 2),
         real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
@@ -448,7 +496,8 @@ std::vector<Section> make_schema() {
         real_list_key("size_ratio", &C::study, &StudyConfig::size_ratio, at_least_one),
         integer_key("samples", &C::study, &StudyConfig::samples, 1),
         integer_key("jobs", &C::study, &StudyConfig::jobs, 1),
-        integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1)}},
+        integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1),
+        liquid_list_key()}},
       {"slurm",
        {string_key("partition", &C::slurm, &SlurmConfig::partition),
         string_key("account", &C::slurm, &SlurmConfig::account),
@@ -616,7 +665,63 @@ void apply_override(Config& config, const std::string& text) {
   key->read(config, *doc.get("v"), Source{subject, std::string(value)});
 }
 
+// The checks that involve more than one key, once every file and override is applied.
+void finish(Config& config) {
+  LiquidConfig& l = config.liquid;
+  const bool ratio_given = !std::isnan(l.volume_ratio);
+  if (!ratio_given) l.volume_ratio = LiquidConfig{}.volume_ratio;
+  if (l.amount == LiquidAmount::debonding_distance) {
+    if (!l.debonding_distance)
+      throw InputError(
+          "liquid.amount = \"debonding_distance\" needs liquid.debonding_distance (h_max at "
+          "activation as a fraction of d_max, in (0, 1), e.g. 0.1)");
+    if (ratio_given)
+      throw InputError(fmt::format(
+          "liquid.volume_ratio = {} and liquid.debonding_distance = {} both give the amount of "
+          "liquid; liquid.amount = \"debonding_distance\" uses only the second: remove "
+          "liquid.volume_ratio (or set it to \"auto\")",
+          format_double(l.volume_ratio), format_double(*l.debonding_distance)));
+  } else if (l.debonding_distance) {
+    throw InputError(fmt::format(
+        "liquid.debonding_distance = {} is given but liquid.amount = \"volume_ratio\" ignores "
+        "it: set liquid.amount = \"debonding_distance\" (and leave liquid.volume_ratio out), or "
+        "remove liquid.debonding_distance",
+        format_double(*l.debonding_distance)));
+  }
+}
+
+Config unfinished_config() {
+  Config config;
+  config.liquid.volume_ratio = kNotGiven;
+  return config;
+}
+
 }  // namespace
+
+void apply_liquid_amount(Config& config, const std::string& item, const std::string& subject) {
+  const auto eq = item.find('=');
+  const std::string_view name = trim(std::string_view(item).substr(0, eq));
+  const std::string_view value =
+      eq == std::string::npos ? std::string_view{} : trim(std::string_view(item).substr(eq + 1));
+  const bool ratio = name == "volume_ratio", distance = name == "debonding_distance";
+  if (eq == std::string::npos || !(ratio || distance) || value.empty())
+    throw InputError(fmt::format(
+        "{}: \"{}\" must be \"volume_ratio=X\" (X >= 0) or \"debonding_distance=X\" (X in "
+        "(0, 1), a fraction of d_max)",
+        subject, item));
+  const toml::table doc = parse_override_value(value);
+  const Source source{fmt::format("{} (liquid.{})", subject, name), std::string(value)};
+  if (ratio) {
+    config.liquid.amount = LiquidAmount::volume_ratio;
+    config.liquid.volume_ratio = read_double(*doc.get("v"), source, non_negative, "");
+    config.liquid.debonding_distance.reset();
+  } else {
+    config.liquid.amount = LiquidAmount::debonding_distance;
+    config.liquid.debonding_distance =
+        read_double(*doc.get("v"), source, debonding_range, "a fraction of d_max");
+    config.liquid.volume_ratio = LiquidConfig{}.volume_ratio;
+  }
+}
 
 double CapillaryConfig::kappa_value() const {
   return kappa ? *kappa : 2.0 * std::numbers::pi * surface_tension * std::cos(contact_angle);
@@ -624,17 +729,19 @@ double CapillaryConfig::kappa_value() const {
 
 Config load_config(const std::vector<std::string>& files,
                    const std::vector<std::string>& overrides) {
-  Config config;
+  Config config = unfinished_config();
   for (const auto& file : files)
     apply_text(config, read_file(file), file);
   for (const auto& text : overrides)
     apply_override(config, text);
+  finish(config);
   return config;
 }
 
 Config parse_config(const std::string& toml_text, const std::string& origin) {
-  Config config;
+  Config config = unfinished_config();
   apply_text(config, toml_text, origin);
+  finish(config);
   return config;
 }
 
@@ -654,6 +761,12 @@ std::string to_string(DampingMode mode) {
 }
 std::string to_string(LiquidMode mode) {
   return choice_name(mode, liquid_choices);
+}
+std::string to_string(LiquidAmount amount) {
+  return choice_name(amount, amount_choices);
+}
+std::string to_string(MeanRadius mean) {
+  return choice_name(mean, mean_radius_choices);
 }
 
 }  // namespace agglo

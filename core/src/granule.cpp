@@ -34,26 +34,40 @@ double packing_fraction_in_sphere(const ParticleStore& p, Vec3 centre, double ra
   return solid / (4.0 / 3.0 * std::numbers::pi * radius * radius * radius);
 }
 
+double granule_height(const ParticleStore& p) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    lo = std::min(lo, p.z[i] - p.radius[i]);
+    hi = std::max(hi, p.z[i] + p.radius[i]);
+  }
+  return p.empty() ? 0.0 : hi - lo;
+}
+
 GranuleMeasures granule_measures(const ParticleStore& p) {
+  return granule_measures(p, granule_height(p));
+}
+
+GranuleMeasures granule_measures(const ParticleStore& p, double diameter) {
   GranuleMeasures m;
   if (p.empty()) return m;
   Vec3 c{};
-  double sum_r = 0, solid = 0;
+  double sum_r = 0, sum_r3 = 0, sum_r4 = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     c += p.position(i);
-    sum_r += p.radius[i];
-    solid += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+    const double r = p.radius[i], r3 = r * r * r;
+    sum_r += r;
+    sum_r3 += r3;
+    sum_r4 += r3 * r;
   }
   const double n = static_cast<double>(p.size());
   m.centre = (1.0 / n) * c;
-  double reach = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    reach = std::max(reach, norm(p.position(i) - m.centre) + p.radius[i]);
-  m.diameter = 2.0 * reach;
+  m.diameter = diameter;
   m.mean_radius = sum_r / n;
+  m.volume_mean_radius = sum_r4 / sum_r3;
   m.size_ratio = p.max_radius() / p.min_radius();
   m.packing_fraction =
       packing_fraction_in_sphere(p, m.centre, 0.5 * m.diameter - 2.0 * p.max_radius());
+  const double solid = 4.0 / 3.0 * std::numbers::pi * sum_r3;
   m.packing_fraction_outer = solid / (std::numbers::pi / 6.0 * std::pow(m.diameter, 3));
   return m;
 }

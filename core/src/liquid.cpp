@@ -8,6 +8,7 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/measure.hpp"
 #include "agglo/reduce.hpp"
 #include "agglo/stepper.hpp"
 
@@ -111,6 +112,36 @@ std::size_t uniform_bond_count(const std::vector<double>& gaps, double total_vol
                                double contact_angle) {
   return bond_count(
       gaps.size(), [&](std::size_t k) { return gaps[k]; }, total_volume, contact_angle);
+}
+
+double liquid_volume_for_rupture_distance(Simulation& sim, double distance, double contact_angle) {
+  if (!(distance > 0.0)) throw InputError("liquid: the debonding distance must be > 0");
+  if (sim.pairs().range() < kRangeMargin * distance)
+    sim.set_interaction_range(kRangeMargin * distance);
+  const AlignedVector<double>& gap = sim.pair_forces().gap;
+  const std::size_t bonds = ordered_sum<std::size_t>(
+      gap.size(), [&](std::size_t p) -> std::size_t { return gap[p] < distance; });
+  const double g = distance / (1.0 + 0.5 * contact_angle);
+  return static_cast<double>(bonds) * g * g * g;
+}
+
+PendularCheck pendular_check(const Simulation& sim) {
+  const AlignedVector<double>& v = sim.pair_state().bond_volume;
+  const PairList& pairs = sim.pairs();
+  const AlignedVector<double>& radius = sim.particles().radius;
+  PendularCheck c;
+  std::size_t pendular = 0;
+  for (std::size_t p = 0; p < v.size(); ++p) {
+    if (!(v[p] > 0.0)) continue;
+    const double r = std::min(radius[pairs.first[p]], radius[pairs.second[p]]);
+    const double x = v[p] / (r * r * r);
+    ++c.bonds;
+    pendular += x <= kPendularVolumeLimit;
+    c.largest = std::max(c.largest, x);
+  }
+  c.pendular_fraction =
+      c.bonds > 0 ? static_cast<double>(pendular) / static_cast<double>(c.bonds) : 1.0;
+  return c;
 }
 
 LiquidBonds::LiquidBonds(LiquidParams params) : params_(params) {
@@ -306,6 +337,11 @@ LiquidCounters LiquidBonds::counters(const Simulation& sim) const {
   c.broken = broken_;
   const double n = static_cast<double>(std::max<std::size_t>(sim.particles().size(), 1));
   c.wet_coordination = 2.0 * static_cast<double>(c.bonds) / n;
+  const PairList& pairs = sim.pairs();
+  c.wet_coordination_without_rattlers =
+      coordination(sim.particles().size(), v.size(), pairs.first, pairs.second, [&](std::size_t p) {
+        return v[p] > 0.0;
+      }).without_rattlers;
   c.contact_coordination = 2.0 * static_cast<double>(c.contacts) / n;
   return c;
 }

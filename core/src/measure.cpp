@@ -1,5 +1,8 @@
 #include "agglo/measure.hpp"
 
+#include <cmath>
+
+#include "agglo/neighbors.hpp"
 #include "agglo/reduce.hpp"
 
 namespace agglo {
@@ -45,6 +48,19 @@ Vec3 angular_momentum(const ParticleStore& p) {
 std::size_t contact_count(const PairForces& f) {
   return ordered_sum<std::size_t>(f.gap.size(),
                                   [&](std::size_t q) -> std::size_t { return f.gap[q] < 0.0; });
+}
+
+Coordination contact_coordination(const ParticleStore& p) {
+  if (p.size() < 2)
+    return coordination(p.size(), 0, std::vector<int>{}, std::vector<int>{},
+                        [](std::size_t) { return false; });
+  PairList pairs;
+  pairs.build(p, 0.0, 0.01 * p.min_radius());
+  return coordination(p.size(), pairs.size(), pairs.first, pairs.second, [&](std::size_t q) {
+    const int i = pairs.first[q], j = pairs.second[q];
+    const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
+    return std::sqrt(dx * dx + dy * dy + dz * dz) < p.radius[i] + p.radius[j];
+  });
 }
 
 }  // namespace agglo

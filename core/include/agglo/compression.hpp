@@ -11,7 +11,9 @@
 //    at compress.relax_time in any case (run.json says whether it converged).
 //  - After relaxation the platens are brought back to touch the granule's lowest and highest
 //    surfaces (the liquid draws it in a little), and that gap is h_0 = D, the initial height, used
-//    for the strain and for sigma_zz = 4F / (pi D^2).
+//    for the strain, for sigma_zz = 4F / (pi D^2) and for the sphere of radius D/2 - d_max in
+//    which the packing fraction is measured on every row (granule_height, granule.hpp).
+//  - A debonding distance is a fraction of the configured particles.d_max.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -20,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agglo/config.hpp"
+#include "agglo/liquid.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
 
@@ -35,7 +38,9 @@ struct SeriesRow {
   double stress_wall = 0;             // 4 F_top / (pi D^2) (Pa)
   double stress_internal = 0;         // Love-Weber sigma_zz over pi D^2 h / 4 (Pa)
   double stress_internal_sphere = 0;  // ... over pi D^3 / 6 (Pa)
-  double stress_ratio = 0;            // stress_wall / sigma_c
+  double stress_ratio = 0;            // stress_wall / sigma_c (measure.mean_radius's)
+  double stress_ratio_number = 0;     // ... over gamma_s / number-mean radius
+  double stress_ratio_volume = 0;     // ... over gamma_s / volume-mean radius
   double wet_coordination = 0;
   double contact_coordination = 0;
   std::uint64_t bonds = 0, bonds_formed = 0, bonds_broken = 0;
@@ -43,6 +48,7 @@ struct SeriesRow {
   double liquid_total = 0;      // sum of bonds and films (m^3)
   double liquid_audit = 0;      // its relative error
   double packing_fraction = 0;  // inside the sphere of radius D/2 - d_max (SPEC §4.4)
+  double wet_coordination_without_rattlers = 0;  // over particles with >= 2 bonds
 };
 
 // Column names of series.csv, in order, and one row as CSV text.
@@ -99,6 +105,8 @@ class CompressionTest {
   void start_loading();
   void record_row();
   void derive(const Config& config);
+  // How much liquid and how it sat at activation (run.json and summary.json, SPEC §3).
+  nlohmann::json liquid_json() const;
 
   Config config_;
   std::unique_ptr<Simulation> sim_;
@@ -112,6 +120,12 @@ class CompressionTest {
   std::uint64_t relax_steps_max_ = 0, load_start_step_ = 0, loading_steps_ = 0;
   double start_phi_ = 0, start_phi_outer_ = 0, start_wet_z_ = 0, start_contact_z_ = 0;
   double wall_seconds_ = 0;
+  // sigma_c under both means (sigma_c_ is measure.mean_radius's); the number one sets the speed.
+  double volume_mean_radius_ = 0, sigma_c_number_ = 0, sigma_c_volume_ = 0;
+  double liquid_volume_ratio_ = 0, activation_rupture_distance_ = 0;
+  double start_wet_z_without_rattlers_ = 0;
+  std::uint64_t activation_bonds_ = 0;
+  PendularCheck pendular_;
   std::vector<SeriesRow> series_;
 };
 

@@ -12,6 +12,8 @@ namespace agglo {
 // "capped_per_mode" is last: checkpoints store the mode as its index.
 enum class DampingMode { viscous, ratio, capped, capped_per_mode };
 enum class LiquidMode { uniform, local };
+enum class LiquidAmount { volume_ratio, debonding_distance };
+enum class MeanRadius { number, volume };
 
 struct ParticlesConfig {
   double d_max = 10e-6;     // largest diameter (m), > 0
@@ -40,11 +42,25 @@ struct CapillaryConfig {
   bool operator==(const CapillaryConfig&) const = default;
 };
 
+// How much liquid a granule holds (SPEC §3): a ratio to its solid volume, or the debonding
+// distance the uniform rule has at activation. Exactly one of the two keys is given; load_config
+// refuses both, and a debonding distance without liquid.amount = "debonding_distance".
 struct LiquidConfig {
-  double volume_ratio = 0.018;  // total liquid / solid volume, >= 0
+  LiquidAmount amount = LiquidAmount::volume_ratio;
+  double volume_ratio = 0.018;  // total liquid / solid volume, >= 0 (amount = volume_ratio)
+  // h_max at activation as a fraction of d_max, in (0, 1) (amount = debonding_distance)
+  std::optional<double> debonding_distance;
   LiquidMode mode = LiquidMode::uniform;
   int update_every = 1;  // steps between redistributions, >= 1
   bool operator==(const LiquidConfig&) const = default;
+};
+
+// Which mean radius <R> sets sigma_c = gamma_s / <R> in peak_stress_ratio and stress_ratio (SPEC
+// §4.4); both are always reported. The loading speed (the inertial number) uses the number mean
+// whichever is chosen, so the choice changes no run, only how its stress is normalised.
+struct MeasureConfig {
+  MeanRadius mean_radius = MeanRadius::number;
+  bool operator==(const MeasureConfig&) const = default;
 };
 
 struct PackConfig {
@@ -87,6 +103,9 @@ struct StudyConfig {
   int samples = 1;                 // >= 1
   int jobs = 1;                    // concurrent points, >= 1
   int threads_per_job = 1;         // >= 1
+  // Liquid amounts to sweep, each "volume_ratio=X" or "debonding_distance=X" (empty: the
+  // configured [liquid] only); every amount shares its (size ratio, sample)'s packing and granule.
+  std::vector<std::string> liquid;
   bool operator==(const StudyConfig&) const = default;
 };
 
@@ -103,6 +122,7 @@ struct Config {
   ContactConfig contact;
   CapillaryConfig capillary;
   LiquidConfig liquid;
+  MeasureConfig measure;
   PackConfig pack;
   GranuleConfig granule;
   CompressConfig compress;
@@ -137,5 +157,12 @@ std::string to_toml(const Config& config);
 
 std::string to_string(DampingMode mode);
 std::string to_string(LiquidMode mode);
+std::string to_string(LiquidAmount amount);
+std::string to_string(MeanRadius mean);
+
+// Sets cfg.liquid from one item of study.liquid ("volume_ratio=0.018",
+// "debonding_distance=0.1"), checked as the keys themselves are; throws InputError naming
+// `subject` and what is allowed.
+void apply_liquid_amount(Config& config, const std::string& item, const std::string& subject);
 
 }  // namespace agglo

@@ -18,17 +18,26 @@ double sphere_intersection_volume(double big, double small, double distance);
 // exact lens, over the sphere's volume.
 double packing_fraction_in_sphere(const ParticleStore& particles, Vec3 centre, double radius);
 
-// The granule's packing fraction of SPEC §4.4: the sphere of radius D/2 - d_max concentric with
-// the particles' centroid, D = 2 max(|x - c| + r) and d_max the largest diameter present.
+// The granule's diameter D (SPEC §4.2-4.4), one length used everywhere: its extent along the
+// loading axis z, from the lowest to the highest particle surface, which is the initial platen
+// gap h_0 of the compression (after its relaxation) and the D of sigma_zz = 4F / (pi D^2). The
+// sphere the granule was cut with is another length (Extraction::radius, "cut_radius").
+double granule_height(const ParticleStore& particles);
+
+// The granule's measures of SPEC §4.4: the packing fraction inside the sphere of radius
+// D/2 - d_max concentric with the particles' centroid (d_max the largest diameter present), D
+// as above unless given (a compression measures in the sphere of its initial D throughout).
 struct GranuleMeasures {
   Vec3 centre;                        // centroid of the particle centres (m)
   double diameter = 0;                // D (m)
   double packing_fraction = 0;        // inside the sphere of radius D/2 - d_max
   double packing_fraction_outer = 0;  // all solid over pi D^3 / 6
-  double mean_radius = 0;             // number mean (m)
+  double mean_radius = 0;             // number mean, sum r / N (m)
+  double volume_mean_radius = 0;      // mean weighted by particle volume, sum r^4 / sum r^3 (m)
   double size_ratio = 0;              // largest over smallest diameter present
 };
 GranuleMeasures granule_measures(const ParticleStore& particles);
+GranuleMeasures granule_measures(const ParticleStore& particles, double diameter);
 
 struct Extraction {
   ParticleStore granule;  // recentred on the origin, at rest

@@ -34,11 +34,13 @@ struct LiquidParams {
 };
 
 struct LiquidCounters {
-  std::size_t bonds = 0;            // pairs holding liquid
-  std::size_t contacts = 0;         // pairs with h < 0
-  std::uint64_t formed = 0;         // bonds formed since activation
-  std::uint64_t broken = 0;         // bonds broken since activation
-  double wet_coordination = 0;      // 2 bonds / particles
+  std::size_t bonds = 0;        // pairs holding liquid
+  std::size_t contacts = 0;     // pairs with h < 0
+  std::uint64_t formed = 0;     // bonds formed since activation
+  std::uint64_t broken = 0;     // bonds broken since activation
+  double wet_coordination = 0;  // 2 bonds / particles
+  // over the particles with at least two bonds (rattlers out, SPEC §4.4)
+  double wet_coordination_without_rattlers = 0;
   double contact_coordination = 0;  // 2 contacts / particles
 };
 
@@ -60,6 +62,24 @@ struct UniformBonds {
 UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
                                   double contact_angle, double centre, double width,
                                   std::vector<int>& window);
+
+// V_L for liquid.amount = "debonding_distance" (SPEC §3): the volume that makes the uniform
+// rule's rupture distance equal `distance` (m) on the current state, N_b (distance / (1 +
+// theta/2))^3 with N_b the pairs whose gap is below `distance`. Widens the pair list to cover
+// `distance` first (a rebuild, no step), so every such pair is counted.
+double liquid_volume_for_rupture_distance(Simulation& sim, double distance, double contact_angle);
+
+// The bonds' liquid against the pendular regime, in which each bridge is a separate ring around
+// its contact: V_b / min(R_i, R_j)^3 against kPendularVolumeLimit, the volume of the toroidal
+// bridge between two touching equal spheres at a half-filling angle of 30 degrees (theta = 0),
+// where the bridges of neighbouring contacts of a dense packing begin to merge (funicular).
+inline constexpr double kPendularVolumeLimit = 0.0595;
+struct PendularCheck {
+  std::size_t bonds = 0;
+  double pendular_fraction = 1;  // of the bonds, V_b / R_min^3 <= kPendularVolumeLimit
+  double largest = 0;            // largest V_b / R_min^3
+};
+PendularCheck pendular_check(const Simulation& sim);
 
 class LiquidBonds {
  public:
