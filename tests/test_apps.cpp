@@ -52,6 +52,23 @@ TEST(Apps, BadConfigurationExitsTwoNamingTheKey) {
   }
 }
 
+TEST(Apps, ARunTooLargeForTheMachineIsRefusedBeforeItStarts) {
+  // A billion particles: known to need about 2 TB before any allocation.
+  const std::string out = ::testing::TempDir() + "agglo_too_large";
+  std::filesystem::remove_all(out);
+  for (const std::string name : {"pack", "run", "study"}) {
+    const test::AppResult r =
+        test::run_app(name,
+                      "--set pack.particles=1000000000 --set granule.particles=1000 --set "
+                      "study.friction=0.4 --set study.size_ratio=1 --out " +
+                          out);
+    EXPECT_EQ(r.exit_code, 2) << name << "\n" << r.output;
+    for (const char* part : {"pack.particles = 1000000000", "TB of memory", "available"})
+      EXPECT_NE(r.output.find(part), std::string::npos) << name << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << name << " wrote its folder";
+  }
+}
+
 TEST(Apps, MissingConfigFileIsNamed) {
   for (const std::string& name : apps_with_config()) {
     const test::AppResult r = test::run_app(name, "--config /nonexistent/agglo.toml");

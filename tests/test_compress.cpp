@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,60 @@ TEST(Compression, StrainSigmaCAndPlatenStressFollowTheDefinitions) {
   }
   EXPECT_NEAR(t.series().back().strain, 0.01, 0.05 * 0.05 * dt / h0 + 1e-6);
   EXPECT_GT(t.series().size(), 5u);
+}
+
+TEST(SeriesCsv, EveryColumnReadsBackToTheSameBitsInItsShortestText) {
+  Config c = small_config();
+  c.compress.platen_speed = 0.05;
+  c.compress.strain_max = 0.005;
+  CompressionTest t(c, fcc_ball(20e-6, 5e-6, 0.001, 2600.0));
+  run_to_end(t);
+  std::vector<std::string> names;
+  {
+    std::stringstream header(series_header());
+    for (std::string name; std::getline(header, name, ',');)
+      names.push_back(name);
+  }
+  ASSERT_GT(t.series().size(), 3u);
+  for (const SeriesRow& r : t.series()) {
+    const std::vector<double> values = {static_cast<double>(r.step),
+                                        r.time,
+                                        r.strain,
+                                        r.gap,
+                                        r.force_top,
+                                        r.force_bottom,
+                                        r.stress_wall,
+                                        r.stress_internal,
+                                        r.stress_internal_sphere,
+                                        r.stress_ratio,
+                                        r.wet_coordination,
+                                        r.contact_coordination,
+                                        static_cast<double>(r.bonds),
+                                        static_cast<double>(r.bonds_formed),
+                                        static_cast<double>(r.bonds_broken),
+                                        r.kinetic_energy,
+                                        r.liquid_total,
+                                        r.liquid_audit,
+                                        r.packing_fraction,
+                                        r.stress_ratio_number,
+                                        r.stress_ratio_volume,
+                                        r.wet_coordination_without_rattlers};
+    ASSERT_EQ(values.size(), names.size()) << "a column of series.csv is not checked here";
+    std::stringstream line(series_line(r));
+    std::size_t k = 0;
+    for (std::string cell; std::getline(line, cell, ','); ++k) {
+      ASSERT_LT(k, values.size());
+      EXPECT_EQ(std::strtod(cell.c_str(), nullptr), values[k]) << names[k] << " = " << cell;
+      // Shortest: one digit fewer would no longer read back (or it is an integer).
+      const std::string mantissa = cell.substr(0, cell.find('e'));
+      if (mantissa.find('.') != std::string::npos && mantissa.size() > 3) {
+        std::string shorter = cell;
+        shorter.erase(mantissa.size() - 1, 1);
+        EXPECT_NE(std::strtod(shorter.c_str(), nullptr), values[k]) << names[k] << " = " << cell;
+      }
+    }
+    EXPECT_EQ(k, values.size());
+  }
 }
 
 TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {

@@ -117,6 +117,63 @@ TEST_F(CompressApp, InterruptedRunResumesToTheSameBits) {
   EXPECT_EQ(read_all(whole + "/vtk/" + name), read_all(part + "/vtk/" + name)) << name;
 }
 
+TEST_F(CompressApp, ASecondWriterIsRefusedAndTheFirstEndsAsIfAlone) {
+  const std::string alone = dir_ + "/alone", shared = dir_ + "/shared";
+  ASSERT_EQ(test::run_app("compress", common() + " --out " + alone).exit_code, 0);
+
+  const std::string command =
+      std::string(AGGLO_APP_DIR) + "/agglo-compress " + common() + " --out " + shared;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
+    ::_exit(127);
+  }
+  // Once the first holds the folder, a second (another friction, another strain) is refused.
+  for (int tries = 0; tries < 6000; ++tries) {
+    if (read_all(shared + "/.agglo.lock").rfind("pid ", 0) == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const test::AppResult second = test::run_app(
+      "compress",
+      common() + " --set contact.friction=0.9 --set compress.strain_max=0.01 --out " + shared);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  if (second.output.find("in use") == std::string::npos && second.exit_code == 0)
+    GTEST_SKIP() << "the first run ended before the second started";
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  for (const std::string& part :
+       {shared, "pid " + std::to_string(pid), std::string("agglo-compress")})
+    EXPECT_NE(second.output.find(part), std::string::npos) << part << "\n" << second.output;
+  // The first's results are those of the same run alone.
+  for (const char* file : {"series.csv", "final.xyzr", "vtk/particles.pvd"})
+    EXPECT_EQ(read_all(alone + "/" + file), read_all(shared + "/" + file)) << file;
+  // Finished, the folder is free again: a later run takes it without a note.
+  const test::AppResult again = test::run_app("compress", common() + " --out " + shared);
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(again.output.find("taking over"), std::string::npos) << again.output;
+}
+
+TEST_F(CompressApp, TheLockOfADeadRunIsTakenOverAndSaidSo) {
+  const std::string out = dir_ + "/out";
+  fs::create_directories(out);
+  // As a SIGKILLed run leaves it: the record of a pid that no longer runs.
+  {
+    std::ofstream lock(out + "/.agglo.lock");
+    lock << "pid 2147480000\ncommand agglo-compress --out " << out << "\n";
+  }
+  const std::string args = common();
+  const test::AppResult r = test::run_app(
+      "compress", args.substr(0, args.size() - std::string(" --quiet").size()) + " --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("taking over"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pid 2147480000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no longer running"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+}
+
 TEST_F(CompressApp, DamagedCheckpointIsRefusedAndKept) {
   const std::string out = dir_ + "/run";
   ASSERT_EQ(test::run_app("compress", common() + " --out " + out).exit_code, 0);

@@ -11,8 +11,10 @@
 #include <numbers>
 #include <set>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "agglo/config.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
 #include "agglo/io/xyzr.hpp"
@@ -238,6 +240,57 @@ TEST_F(ExtractApp, RefusesAGranuleTooBigForThePackingWithExitTwo) {
   const test::AppResult none = test::run_app("extract", "--out " + out);
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.output.find("--input"), std::string::npos) << none.output;
+}
+
+TEST(GranuleFit, RefusesWhatCannotFitAndNamesTheSmallestPackingThatDoes) {
+  // The slip of a new user: 150-particle granules from 600-particle packings at size ratios 1
+  // and 2 (extraction then failed at every point); 600 is 4x the granule, not enough.
+  for (const double ratio : {1.0, 2.0}) {
+    const GranuleFit f = granule_fit(150, 600, 10e-6, ratio);
+    EXPECT_FALSE(f.fits) << ratio;
+    EXPECT_GT(f.smallest_packing, 600u);
+    EXPECT_TRUE(granule_fit(150, f.smallest_packing, 10e-6, ratio).fits);
+    EXPECT_FALSE(granule_fit(150, f.smallest_packing - 100, 10e-6, ratio).fits);
+  }
+  try {
+    check_granule_fits(150, 600, 10e-6, {1.0, 2.0});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    const std::string smallest = std::to_string(granule_fit(150, 600, 10e-6, 1.0).smallest_packing);
+    EXPECT_NE(msg.find("pack.particles = 600"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("at least " + smallest), std::string::npos) << msg;
+  }
+  // Every preset fits at every size ratio its study sweeps (they are run as they are).
+  for (const char* preset : {"demo", "quick", "paper", "conventions"}) {
+    const Config c =
+        load_config({std::string(AGGLO_SOURCE_DIR) + "/data/presets/" + preset + ".toml"}, {});
+    std::vector<double> ratios = c.study.size_ratio;
+    ratios.push_back(c.particles.size_ratio);
+    EXPECT_NO_THROW(
+        check_granule_fits(c.granule.particles, c.pack.particles, c.particles.d_max, ratios))
+        << preset;
+  }
+}
+
+TEST(GranuleFit, TheModelAgreesWithRealCutsOfRealPackings) {
+  // The benchmarks' packings (agglo-pack, 5000 spheres, size ratios 1 and 5): the model's cut
+  // radius and box half-width within 5 % of what the packing and extract_granule give.
+  for (const double ratio : {1.0, 5.0}) {
+    const ParticleStore packing = io::read_xyzr(
+        fmt::format("{}/data/bench/packing-ratio-{}.xyzr", AGGLO_SOURCE_DIR, ratio), 2600.0);
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t i = 0; i < packing.size(); ++i) {
+      lo = std::min(lo, packing.x[i] - packing.radius[i]);
+      hi = std::max(hi, packing.x[i] + packing.radius[i]);
+    }
+    for (const std::size_t count : {300u, 600u}) {
+      const Extraction e = extract_granule(packing, count, 0.01, "packing");
+      const GranuleFit f = granule_fit(count, packing.size(), 10e-6, ratio);
+      EXPECT_NEAR(f.granule_radius / e.radius, 1.0, 0.05) << ratio << " " << count;
+      EXPECT_NEAR(f.room / (0.5 * (hi - lo)), 1.0, 0.05) << ratio;
+    }
+  }
 }
 
 }  // namespace

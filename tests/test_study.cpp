@@ -536,6 +536,10 @@ TEST(StudyApp, BadGridIsRefusedBeforeAnyRun) {
       {"study.size_ratio=[1,0.5]", "study.size_ratio"},
       {"study.samples=0", "study.samples"},
       {"study.friction=[0.4,0.4]", "study.friction"},
+      {"study.liquid=[\"debonding_distance=0.1\",\"debonding_distance=0.10\"]", "study.liquid"},
+      // A granule its packing cannot hold one d_max from the walls: known before packing.
+      {"pack.particles=600 --set granule.particles=150 --set study.size_ratio=[1,2]",
+       "set pack.particles to at least"},
   };
   for (const Case& c : cases) {
     const test::AppResult r =

@@ -9,16 +9,20 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "agglo/compression.hpp"
+#include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "cli.hpp"
+#include "folder_lock.hpp"
+#include "gnuplot.hpp"
 #include "progress.hpp"
 
 using namespace agglo;
@@ -59,6 +63,49 @@ nlohmann::json run_json(const CompressionTest& test, int threads) {
           {"config_toml", to_toml(test.config())}};
 }
 
+// stress_strain.gp beside series.csv, and its picture: sigma_zz/sigma_c against the strain with
+// the peak marked. Returns the picture's path, or why there is none.
+struct Picture {
+  std::string path, problem;
+};
+Picture draw_stress_strain(const std::string& out, const nlohmann::json& summary,
+                           const std::string& gnuplot) {
+  const double peak = summary["peak_stress_ratio"].get<double>();
+  const double strain = summary["peak_strain"].get<double>();
+  const bool found = summary["peak_found"].get<bool>();
+  const std::string script =
+      app::gnuplot_preamble("agglo-compress", "stress_strain",
+                            "the platen stress over sigma_c against the strain, the peak marked",
+                            "series.csv", 800, 560) +
+      "set datafile separator \",\"\n"
+      "set xlabel \"strain ε\"\n"
+      "set ylabel \"σ_{zz} / σ_c\"\n"
+      "set key bottom right\n" +
+      fmt::format("set title \"{}\"\n",
+                  found ? fmt::format("peak σ_p/σ_c = {:.4g} at ε = {:.4g}", peak, strain)
+                        : std::string("no peak: the stress still rises at the end")) +
+      fmt::format("set label 1 \"\" at {}, {} point pt 7 ps 2 lc rgb \"black\"\n", strain, peak) +
+      "plot \"series.csv\" using \"strain\":\"stress_ratio\" with lines lw 2 title "
+      "\"platen stress\", \\\n"
+      "     \"series.csv\" using \"strain\":(column(\"stress_internal\") / "
+      "column(\"stress_wall\") * column(\"stress_ratio\")) with lines lw 1 dt 2 title "
+      "\"Love-Weber stress\"\n";
+  io::write_file_atomically(out + "/stress_strain.gp", [&](std::ostream& s) { s << script; });
+  if (gnuplot == "none") return {"", "--gnuplot none"};
+  const std::string program = app::find_program(gnuplot);
+  if (program.empty())
+    return {"", fmt::format("gnuplot not found ('{}'); install gnuplot-nox, then run `gnuplot "
+                            "stress_strain.gp` in {}",
+                            gnuplot, out)};
+  const std::string log = out + "/gnuplot.log";
+  std::filesystem::remove(log);
+  const int code = app::run_gnuplot(program, out, "stress_strain", log);
+  if (code != 0)
+    return {"", fmt::format("gnuplot failed (exit {}); its messages are in {}", code, log)};
+  std::filesystem::remove(log);
+  return {out + "/stress_strain.png", ""};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -68,23 +115,33 @@ int main(int argc, char** argv) {
   std::string granule_file, resume_dir;
   cli.add_option("--granule", granule_file, "granule particle set (.xyzr) to compress");
   cli.add_option("--resume", resume_dir, "continue the run in DIR from its last checkpoint");
+  std::string gnuplot = "gnuplot";
+  cli.add_option("--gnuplot", gnuplot,
+                 "gnuplot program that draws stress_strain.png at the end (a name looked up on "
+                 "PATH, or a path); \"none\" writes its script only (default: gnuplot)")
+      ->type_name("PROGRAM");
   app::add_common_options(cli, common);
   return app::run_app("compress", argc, argv, cli, [&]() -> int {
     std::unique_ptr<CompressionTest> test;
     std::string out = common.out_dir;
+    std::optional<app::FolderLock> lock;
     if (!resume_dir.empty()) {
       if (!granule_file.empty()) throw InputError("--resume and --granule exclude each other");
       if (!common.config_files.empty() || !common.overrides.empty())
         throw InputError(
             "--resume continues with the configuration in its checkpoint: drop --config and --set");
       out = resume_dir;
+      lock.emplace(out, common.quiet);
       const std::string path = checkpoint_path(out);
       test = CompressionTest::load(io::read_checkpoint(path, kKind), "checkpoint " + path);
     } else {
       const Config config = app::resolve_config(common);
       if (granule_file.empty()) throw InputError("--granule FILE is required (or --resume DIR)");
       ParticleStore granule = io::read_xyzr(granule_file, config.particles.density);
+      check_memory(memory_estimate(granule.size(), true),
+                   fmt::format("{} ({} particles)", granule_file, granule.size()));
       test = std::make_unique<CompressionTest>(config, std::move(granule));
+      lock.emplace(out, common.quiet);
     }
     const Config& config = test->config();
     int threads = config.run.threads;
@@ -187,10 +244,17 @@ int main(int argc, char** argv) {
         "peak sigma/sigma_c {:.4g} at strain {:.4g}{}", summary["peak_stress_ratio"].get<double>(),
         summary["peak_strain"].get<double>(),
         summary["peak_found"].get<bool>() ? "" : " (no peak: still rising)"));
-    if (!common.quiet)
+    // A picture is a convenience: a missing gnuplot is said, never a failed run.
+    const Picture picture = draw_stress_strain(out, summary, gnuplot);
+    if (!common.quiet) {
       fmt::print("results in {}/ (summary.json, series.csv, run.json, final.xyzr){}\n", out,
                  frames ? fmt::format("; ParaView: open {}/vtk/particles.pvd and contacts.pvd", out)
                         : std::string());
+      if (!picture.path.empty())
+        fmt::print("stress-strain curve: {}\n", picture.path);
+      else if (gnuplot != "none")
+        fmt::print(stderr, "agglo-compress: no stress_strain.png: {}\n", picture.problem);
+    }
     return 0;
   });
 }

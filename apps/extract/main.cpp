@@ -14,6 +14,7 @@
 #include "agglo/io/xyzr.hpp"
 #include "agglo/measure.hpp"
 #include "cli.hpp"
+#include "folder_lock.hpp"
 
 using namespace agglo;
 
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   return app::run_app("extract", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
     if (input.empty()) throw InputError("--input FILE (the packing) is required");
+    const app::FolderLock lock(common.out_dir, common.quiet);
     const auto start = std::chrono::steady_clock::now();
     const ParticleStore packing = io::read_xyzr(input, config.particles.density);
     const auto count = static_cast<std::size_t>(config.granule.particles);

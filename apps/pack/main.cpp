@@ -10,11 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agglo/cost_estimate.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/packing.hpp"
 #include "cli.hpp"
+#include "folder_lock.hpp"
 #include "progress.hpp"
 
 #include <omp.h>
@@ -102,6 +104,9 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   return app::run_app("pack", argc, argv, cli, [&] {
     const Config config = app::resolve_config(common);
+    check_memory(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
+                 fmt::format("pack.particles = {}", config.pack.particles));
+    const app::FolderLock lock(common.out_dir, common.quiet);
     if (config.run.threads > 0) omp_set_num_threads(config.run.threads);
     const int threads = omp_get_max_threads();
     if (!common.quiet)

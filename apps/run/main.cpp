@@ -21,9 +21,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "cli.hpp"
+#include "folder_lock.hpp"
 
 extern char** environ;
 
@@ -146,12 +149,21 @@ int main(int argc, char** argv) {
   app::add_common_options(cli, common);
   return app::run_app("run", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
+    // Known from the configuration: refused before the packing runs, not after it.
+    check_granule_fits(static_cast<std::size_t>(config.granule.particles),
+                       static_cast<std::size_t>(config.pack.particles), config.particles.d_max,
+                       {config.particles.size_ratio});
+    check_memory(
+        std::max(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
+                 memory_estimate(static_cast<std::size_t>(config.granule.particles), true)),
+        fmt::format("pack.particles = {} (and granule.particles = {})", config.pack.particles,
+                    config.granule.particles));
     const fs::path out = common.out_dir;
     const fs::path apps = fs::canonical("/proc/self/exe").parent_path();
     for (const char* name : {"agglo-pack", "agglo-extract", "agglo-compress"})
       if (!fs::exists(apps / name))
         throw RunError(fmt::format("{} not found beside agglo-run in {}", name, apps.string()));
-    fs::create_directories(out);
+    const app::FolderLock lock(out, common.quiet);
     const fs::path resolved = out / "config.toml";
     io::write_file_atomically(resolved.string(), [&](std::ostream& s) { s << to_toml(config); });
 

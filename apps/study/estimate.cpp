@@ -70,6 +70,14 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
       "from agglo-pack's measured runs, docs/packing.md; the timed granule runs about 10 % "
       "slower than real ones, so the estimate errs long)\n",
       duration(total), per_point, duration(total / jobs), jobs, jobs == 1 ? "" : "s");
+  // The same figure agglo-study checks before it runs anything.
+  const double memory =
+      jobs * std::max(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
+                      memory_estimate(static_cast<std::size_t>(config.granule.particles), true));
+  const MachineMemory machine = machine_memory();
+  out +=
+      fmt::format("memory: about {} for {} point{} at once; this machine has {} available\n",
+                  memory_text(memory), jobs, jobs == 1 ? "" : "s", memory_text(machine.available));
   return out;
 }
 

@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "agglo/io/atomic_file.hpp"
-#include "spawn.hpp"
+#include "gnuplot.hpp"
 
 namespace agglo::study {
 
@@ -34,23 +34,8 @@ const GridPoint* find(const std::vector<GridPoint>& points, std::size_t a, std::
   return nullptr;
 }
 
-// Every script starts the same way: PNG through cairo where gnuplot has it (smoother lines and
-// UTF-8 labels), else gnuplot's own png terminal; the output name can be given with
-// `-e "outfile='...'"` (the study draws into a temporary name, then renames).
 std::string preamble(const std::string& name, const std::string& what, int width, int height) {
-  return fmt::format(
-      "# agglo-study: {}\n"
-      "# Data: {}.dat beside this file. Redraw with `gnuplot {}.gp` in this folder.\n"
-      "if (!exists(\"outfile\")) outfile = \"{}.png\"\n"
-      "set encoding utf8\n"
-      "if (strstrt(GPVAL_TERMINALS, \"pngcairo\") > 0) {{\n"
-      "  set terminal pngcairo size {},{} enhanced font \"sans,12\"\n"
-      "}} else {{\n"
-      "  set terminal png size {},{}\n"
-      "}}\n"
-      "set output outfile\n"
-      "set grid\n",
-      what, name, name, name, width, height, width, height);
+  return app::gnuplot_preamble("agglo-study", name, what, name + ".dat", width, height);
 }
 
 void write(const fs::path& path, const std::string& text) {
@@ -197,33 +182,6 @@ Figure fig5(const fs::path& out, const Grid& grid, const std::vector<GridPoint>&
   return f;
 }
 
-// `name` as given if it holds a '/', else the first executable of that name on PATH.
-std::string find_program(const std::string& name) {
-  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path ? path : "");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
-    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate))
-      return candidate.string();
-  }
-  return "";
-}
-
-// Runs `program -e "outfile='<png>.partial'" <name>.gp` in `out`, its messages appended to
-// `log`; returns its exit code (-1 if it could not start).
-int run_gnuplot(const std::string& program, const fs::path& out, const std::string& name,
-                const fs::path& log) {
-  pid_t pid = 0;
-  const int error = spawn_logged(
-      {program, "-e", fmt::format("outfile='{}.png.partial'", name), name + ".gp"}, log, out, pid);
-  if (error != 0) return -1;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 std::string tail(const fs::path& log) {
   std::ifstream in(log);
   std::string line, last;
@@ -245,7 +203,7 @@ FigureResult make_figures(const fs::path& out, const Grid& grid,
     result.turned_off = true;
     return result;
   }
-  const std::string program = find_program(gnuplot);
+  const std::string program = app::find_program(gnuplot);
   if (program.empty()) {
     result.problem = fmt::format(
         "gnuplot not found ('{}'{}): the figures' data (.dat) and scripts (.gp) are written but "
@@ -260,13 +218,10 @@ FigureResult make_figures(const fs::path& out, const Grid& grid,
   std::vector<std::string> failures;
   for (Figure& f : result.figures) {
     if (!f.has_data) continue;
-    const int code = run_gnuplot(program, out, f.name, log);
-    const fs::path partial = out / (f.name + ".png.partial");
-    if (code == 0 && fs::exists(partial) && fs::file_size(partial) > 0) {
-      fs::rename(partial, out / (f.name + ".png"));
+    const int code = app::run_gnuplot(program, out, f.name, log);
+    if (code == 0) {
       f.drawn = true;
     } else {
-      fs::remove(partial);
       failures.push_back(code < 0
                              ? fmt::format("{}: {} could not start", f.name, program)
                              : fmt::format("{}: {} exit {}: {}", f.name, program, code, tail(log)));

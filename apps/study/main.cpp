@@ -21,11 +21,14 @@
 
 #include <fmt/format.h>
 
+#include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "cli.hpp"
 #include "estimate.hpp"
 #include "figures.hpp"
+#include "folder_lock.hpp"
 #include "grid.hpp"
 #include "report.hpp"
 #include "runner.hpp"
@@ -41,16 +44,6 @@ namespace {
 
 void write_text(const fs::path& path, const std::string& text) {
   io::write_file_atomically(path.string(), [&](std::ostream& s) { s << text; });
-}
-
-// One study at a time in a folder: two would run the same points twice and race on the files.
-// The lock goes with the process, so a killed study leaves none behind.
-void lock_folder(const fs::path& out) {
-  const fs::path lock = out / ".agglo-study.lock";
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw RunError(fmt::format("cannot create {}", lock.string()));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw RunError(fmt::format("another agglo-study is running in {}", out.string()));
 }
 
 struct StudyResults {
@@ -142,6 +135,17 @@ int main(int argc, char** argv) {
   return app::run_app("study", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
     const Grid grid = make_grid(config);
+    // Every size ratio of the grid, before any point runs (a point's own agglo-run checks again).
+    check_granule_fits(static_cast<std::size_t>(config.granule.particles),
+                       static_cast<std::size_t>(config.pack.particles), config.particles.d_max,
+                       grid.size_ratios);
+    // study.jobs points at once, each at its largest stage.
+    check_memory(
+        config.study.jobs *
+            std::max(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
+                     memory_estimate(static_cast<std::size_t>(config.granule.particles), true)),
+        fmt::format("study.jobs = {} points at once of pack.particles = {}", config.study.jobs,
+                    config.pack.particles));
     check_slurm_config(config.slurm);
     const bool slurm = scheduler == "slurm";
     if (dry_run && !slurm) throw InputError("--dry-run: only with --scheduler slurm");
@@ -174,8 +178,8 @@ int main(int argc, char** argv) {
       options.threads_per_job = threads;
       return run_slurm_task(grid, config, options);
     }
+    const app::FolderLock lock(out, common.quiet);
     fs::create_directories(runs_dir);
-    lock_folder(out);
     write_text(out / "config.toml", to_toml(config));
 
     if (slurm && !report_only) {

@@ -341,7 +341,7 @@ pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, int thread
                                    "--out",
                                    run.string()};
   pid_t pid = 0;
-  const int error = spawn_logged(args, log, {}, pid);
+  const int error = app::spawn_logged(args, log, {}, pid);
   if (error != 0) throw RunError(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));
   return pid;
 }

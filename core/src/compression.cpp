@@ -46,8 +46,8 @@ std::string series_header() {
 
 std::string series_line(const SeriesRow& r) {
   return fmt::format(
-      "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},"
-      "{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+      "{},{},{},{},{},{},{},{},{},{},{},{},"
+      "{},{},{},{},{},{},{},{},{},{}",
       r.step, r.time, r.strain, r.gap, r.force_top, r.force_bottom, r.stress_wall,
       r.stress_internal, r.stress_internal_sphere, r.stress_ratio, r.wet_coordination,
       r.contact_coordination, r.bonds, r.bonds_formed, r.bonds_broken, r.kinetic_energy,

@@ -1,5 +1,9 @@
 #include "agglo/cost_estimate.hpp"
 
+#include <string>
+
+#include <fstream>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,8 +11,11 @@
 
 #include <omp.h>
 
+#include <fmt/format.h>
+
 #include "agglo/compression.hpp"
 #include "agglo/contact_params.hpp"
+#include "agglo/errors.hpp"
 #include "agglo/lattice.hpp"
 #include "agglo/random.hpp"
 #include "agglo/stability.hpp"
@@ -152,6 +159,37 @@ Throughput measure_throughput(const Config& config, int particles, int threads, 
   }
   omp_set_num_threads(previous_threads);
   return out;
+}
+
+double memory_estimate(std::size_t particles, bool wet) {
+  return 10e6 + static_cast<double>(particles) * (wet ? 3e3 : 2e3);
+}
+
+MachineMemory machine_memory() {
+  MachineMemory m;
+  std::ifstream in("/proc/meminfo");
+  std::string key, unit;
+  double kb = 0;
+  while (in >> key >> kb >> unit) {
+    if (key == "MemAvailable:") m.available = kb * 1024.0;
+    if (key == "MemTotal:") m.total = kb * 1024.0;
+  }
+  return m;
+}
+
+std::string memory_text(double bytes) {
+  if (bytes >= 1e12) return fmt::format("{:.1f} TB", bytes / 1e12);
+  if (bytes >= 1e9) return fmt::format("{:.1f} GB", bytes / 1e9);
+  return fmt::format("{:.0f} MB", bytes / 1e6);
+}
+
+void check_memory(double needed, const std::string& what) {
+  const MachineMemory m = machine_memory();
+  if (!(m.available > 0) || needed <= m.available) return;
+  throw InputError(fmt::format(
+      "{} needs about {} of memory; this machine has {} available ({} in all): make the run "
+      "smaller or run it on a larger machine",
+      what, memory_text(needed), memory_text(m.available), memory_text(m.total)));
 }
 
 }  // namespace agglo

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/reduce.hpp"
 
@@ -72,6 +73,42 @@ GranuleMeasures granule_measures(const ParticleStore& p, double diameter) {
   return m;
 }
 
+namespace {
+constexpr double kBoxPackingFraction = 0.62, kCorePackingFraction = 0.64;
+}
+
+GranuleFit granule_fit(std::size_t granule_particles, std::size_t packing_particles, double d_max,
+                       double size_ratio) {
+  const double volume = mean_particle_volume(d_max, size_ratio);
+  const double d_min = d_max / size_ratio;
+  const double shell = (d_min + d_max) / 4.0;  // the volume-mean radius (SPEC §4.4)
+  GranuleFit f;
+  f.granule_radius = std::cbrt(3.0 * static_cast<double>(granule_particles) * volume /
+                               (4.0 * std::numbers::pi * kCorePackingFraction)) +
+                     shell;
+  f.room = 0.5 * std::cbrt(static_cast<double>(packing_particles) * volume / kBoxPackingFraction);
+  f.needed = f.granule_radius + d_max;
+  f.fits = f.room >= f.needed;
+  const double smallest = kBoxPackingFraction * std::pow(2.0 * f.needed, 3) / volume;
+  f.smallest_packing = static_cast<std::size_t>(std::ceil(smallest / 100.0)) * 100;
+  return f;
+}
+
+void check_granule_fits(std::size_t granule_particles, std::size_t packing_particles, double d_max,
+                        const std::vector<double>& size_ratios) {
+  for (const double ratio : size_ratios) {
+    const GranuleFit f = granule_fit(granule_particles, packing_particles, d_max, ratio);
+    if (f.fits) continue;
+    throw InputError(fmt::format(
+        "pack.particles = {} is too few for granule.particles = {} at size ratio {}: the granule "
+        "(radius about {:.3g} m) would come within one largest diameter ({:.3g} m) of the "
+        "packing's walls (half-width about {:.3g} m); set pack.particles to at least {} (or make "
+        "the granule smaller)",
+        packing_particles, granule_particles, ratio, f.granule_radius, d_max, f.room,
+        f.smallest_packing));
+  }
+}
+
 Extraction extract_granule(const ParticleStore& packing, std::size_t count, double tolerance,
                            const std::string& origin) {
   if (count > packing.size())
@@ -106,12 +143,17 @@ Extraction extract_granule(const ParticleStore& packing, std::size_t count, doub
                                  origin, count, 100 * tolerance, got));
   const double d_max = 2.0 * packing.max_radius();
   const double room = std::min({centre.x - lo.x, centre.y - lo.y, centre.z - lo.z});
-  if (radius + d_max > room)
+  if (radius + d_max > room) {
+    // The box's half-width grows as the cube root of its particle count.
+    const double scale = std::pow((radius + d_max) / room, 3);
+    const auto smallest = static_cast<std::size_t>(
+        std::ceil(static_cast<double>(packing.size()) * scale / 100.0) * 100);
     throw InputError(fmt::format(
         "{}: a granule of {} particles (radius {:.3g} m) would come within one largest diameter "
         "({:.3g} m) of the packing's walls (half-width {:.3g} m): make the packing larger "
-        "(pack.particles, at least 3x granule.particles) or the granule smaller",
-        origin, count, radius, d_max, room));
+        "(pack.particles = {} here; about {} would fit) or the granule smaller",
+        origin, count, radius, d_max, room, packing.size(), smallest));
+  }
 
   Extraction e;
   e.radius = radius;

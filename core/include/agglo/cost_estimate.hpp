@@ -1,4 +1,6 @@
 #pragma once
+#include <cstddef>
+#include <string>
 // Time to science, stated before a run: what the stages of one parameter point cost (steps and
 // particle-steps), and what that comes to in wall time on this machine, calibrated by a short
 // timed run of the engine itself.
@@ -53,5 +55,25 @@ struct Throughput {
 // Times `steps` steps of each kind on an fcc ball of `particles` spheres of d_max (capped at
 // 4000: the rate per particle hardly changes above a few thousand), at `threads` threads.
 Throughput measure_throughput(const Config& config, int particles, int threads, int steps = 300);
+
+// The memory a run of `particles` spheres needs, known before anything is allocated (bytes):
+// 10 MB of program and 2 KB a particle for a dry run (measured: agglo-pack holds 1.0 KB a
+// particle when it starts loose, and the pair list of a dense packing about doubles that), 3 KB
+// for a wet one (the liquid's longer reach lists about twice the pairs).
+double memory_estimate(std::size_t particles, bool wet);
+
+// What this machine can give a run without swapping: /proc/meminfo's MemAvailable (bytes), and
+// MemTotal; 0 when it cannot be read.
+struct MachineMemory {
+  double available = 0, total = 0;
+};
+MachineMemory machine_memory();
+
+// Throws InputError when `needed` bytes exceed what the machine has available, naming `what`
+// (e.g. "pack.particles = 1000000000"), the estimate and the machine's memory.
+void check_memory(double needed, const std::string& what);
+
+// "2.1 GB", "350 MB".
+std::string memory_text(double bytes);
 
 }  // namespace agglo

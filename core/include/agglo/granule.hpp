@@ -4,6 +4,7 @@
 // granule away from its loose outer layer.
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "agglo/particles.hpp"
 #include "agglo/vec3.hpp"
@@ -38,6 +39,29 @@ struct GranuleMeasures {
 };
 GranuleMeasures granule_measures(const ParticleStore& particles);
 GranuleMeasures granule_measures(const ParticleStore& particles, double diameter);
+
+// Whether a granule of `granule_particles` can be cut from a packing of `packing_particles` of
+// the size distribution (d_max, size_ratio) one d_max from its walls, judged before anything
+// runs. The model: the box holds its particles at a packing fraction of 0.62 (its wall layer
+// included), the cut sphere holds the whole particles of a core at 0.64 plus a shell one
+// volume-mean radius thick that a cut of whole particles leaves out. Checked on real cuts (a
+// 60-particle granule from 500 at size ratio 2: radius 19.7 um and half-width 26.6 um, the model
+// 19.6 and 26.0; quick.toml's 800 from 7000 at size ratio 5: about 12 um of clearance, the model
+// 11.8), it errs towards refusing by about 1 um.
+struct GranuleFit {
+  double granule_radius = 0;  // expected radius of the cut sphere (m)
+  double room = 0;            // expected half-width of the packing box (m)
+  double needed = 0;          // granule_radius + d_max (m)
+  bool fits = false;
+  std::size_t smallest_packing = 0;  // fewest packing particles that fit (rounded up to 100)
+};
+GranuleFit granule_fit(std::size_t granule_particles, std::size_t packing_particles, double d_max,
+                       double size_ratio);
+
+// Throws InputError naming pack.particles, granule.particles and the smallest pack.particles that
+// fits, for the first size ratio in `size_ratios` at which the granule cannot fit.
+void check_granule_fits(std::size_t granule_particles, std::size_t packing_particles, double d_max,
+                        const std::vector<double>& size_ratios);
 
 struct Extraction {
   ParticleStore granule;  // recentred on the origin, at rest

@@ -32,20 +32,20 @@ void write_lammps_data(const std::string& path, const ParticleStore& p, const Bo
   write_file_atomically(path, [&](std::ostream& out) {
     out << "LAMMPS data file (atom_style sphere, units si): " << title << "\n\n";
     out << fmt::format("{} atoms\n1 atom types\n\n", p.size());
-    out << fmt::format("{:.17g} {:.17g} xlo xhi\n", box.lo.x, box.hi.x);
-    out << fmt::format("{:.17g} {:.17g} ylo yhi\n", box.lo.y, box.hi.y);
-    out << fmt::format("{:.17g} {:.17g} zlo zhi\n", box.lo.z, box.hi.z);
+    out << fmt::format("{} {} xlo xhi\n", box.lo.x, box.hi.x);
+    out << fmt::format("{} {} ylo yhi\n", box.lo.y, box.hi.y);
+    out << fmt::format("{} {} zlo zhi\n", box.lo.z, box.hi.z);
     out << "\nAtoms # sphere\n\n";
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double r = p.radius[i];
       // The density that gives back the particle's own mass.
       const double density = 1.0 / (p.inv_mass[i] * 4.0 / 3.0 * std::numbers::pi * r * r * r);
-      out << fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[i], 2.0 * r,
+      out << fmt::format("{} 1 {} {} {} {} {}\n", p.id[i], 2.0 * r,
                          density, p.x[i], p.y[i], p.z[i]);
     }
     out << "\nVelocities\n\n";
     for (std::size_t i = 0; i < p.size(); ++i)
-      out << fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[i], p.vx[i],
+      out << fmt::format("{} {} {} {} {} {} {}\n", p.id[i], p.vx[i],
                          p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]);
   });
 }

@@ -279,7 +279,7 @@ void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries) {
            "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
            "  <Collection>\n";
     for (const PvdEntry& e : entries)
-      out << fmt::format("    <DataSet timestep=\"{:.17g}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+      out << fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
                          e.time, escape(e.file));
     out << "  </Collection>\n"
            "</VTKFile>\n";
@@ -295,7 +295,7 @@ PvdCollection PvdCollection::reopen(std::string path, double keep_until) {
   for (std::size_t k = 1; k < entries.size(); ++k)
     if (!(entries[k].time > entries[k - 1].time))
       throw InputError(fmt::format(
-          "{}: frame {} ({}) at time {:.17g} is not after frame {} at {:.17g}: not a collection "
+          "{}: frame {} ({}) at time {} is not after frame {} at {}: not a collection "
           "Agglo wrote, cannot resume it",
           c.path_, k, entries[k].file, entries[k].time, k - 1, entries[k - 1].time));
   for (const PvdEntry& e : entries)

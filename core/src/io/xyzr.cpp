@@ -22,7 +22,7 @@ void write_xyzr(const std::string& path, const ParticleStore& p) {
   write_file_atomically(path, [&](std::ostream& out) {
     out << "# id x y z radius\n";
     for (std::size_t i = 0; i < p.size(); ++i)
-      out << fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[i], p.x[i], p.y[i], p.z[i],
+      out << fmt::format("{} {} {} {} {}\n", p.id[i], p.x[i], p.y[i], p.z[i],
                          p.radius[i]);
   });
 }

@@ -6,7 +6,7 @@
 
 extern char** environ;
 
-namespace agglo::study {
+namespace agglo::app {
 
 int spawn_logged(std::vector<std::string> args, const std::filesystem::path& log,
                  const std::filesystem::path& dir, pid_t& pid) {
@@ -26,4 +26,4 @@ int spawn_logged(std::vector<std::string> args, const std::filesystem::path& log
   return error;
 }
 
-}  // namespace agglo::study
+}  // namespace agglo::app
