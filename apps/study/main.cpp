@@ -11,8 +11,6 @@
 // dependent job (slurm.hpp); --resume then submits only the points still missing.
 // Exit: 0 all done; 1 a point failed or a picture could not be made (tables and report are
 // still written); 2 bad input (nothing run); 130/143 interrupted (running points checkpoint).
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <csignal>
