@@ -40,13 +40,13 @@ void write_lammps_data(const std::string& path, const ParticleStore& p, const Bo
       const double r = p.radius[i];
       // The density that gives back the particle's own mass.
       const double density = 1.0 / (p.inv_mass[i] * 4.0 / 3.0 * std::numbers::pi * r * r * r);
-      out << fmt::format("{} 1 {} {} {} {} {}\n", p.id[i], 2.0 * r,
-                         density, p.x[i], p.y[i], p.z[i]);
+      out << fmt::format("{} 1 {} {} {} {} {}\n", p.id[i], 2.0 * r, density, p.x[i], p.y[i],
+                         p.z[i]);
     }
     out << "\nVelocities\n\n";
     for (std::size_t i = 0; i < p.size(); ++i)
-      out << fmt::format("{} {} {} {} {} {} {}\n", p.id[i], p.vx[i],
-                         p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]);
+      out << fmt::format("{} {} {} {} {} {} {}\n", p.id[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i],
+                         p.wy[i], p.wz[i]);
   });
 }
 

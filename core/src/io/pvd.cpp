@@ -294,10 +294,10 @@ PvdCollection PvdCollection::reopen(std::string path, double keep_until) {
   std::vector<PvdEntry> entries = read_pvd(c.path_);
   for (std::size_t k = 1; k < entries.size(); ++k)
     if (!(entries[k].time > entries[k - 1].time))
-      throw InputError(fmt::format(
-          "{}: frame {} ({}) at time {} is not after frame {} at {}: not a collection "
-          "Agglo wrote, cannot resume it",
-          c.path_, k, entries[k].file, entries[k].time, k - 1, entries[k - 1].time));
+      throw InputError(
+          fmt::format("{}: frame {} ({}) at time {} is not after frame {} at {}: not a collection "
+                      "Agglo wrote, cannot resume it",
+                      c.path_, k, entries[k].file, entries[k].time, k - 1, entries[k - 1].time));
   for (const PvdEntry& e : entries)
     if (e.time <= keep_until) c.entries_.push_back(e);
   return c;

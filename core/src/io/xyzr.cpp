@@ -22,8 +22,7 @@ void write_xyzr(const std::string& path, const ParticleStore& p) {
   write_file_atomically(path, [&](std::ostream& out) {
     out << "# id x y z radius\n";
     for (std::size_t i = 0; i < p.size(); ++i)
-      out << fmt::format("{} {} {} {} {}\n", p.id[i], p.x[i], p.y[i], p.z[i],
-                         p.radius[i]);
+      out << fmt::format("{} {} {} {} {}\n", p.id[i], p.x[i], p.y[i], p.z[i], p.radius[i]);
   });
 }
 

@@ -19,7 +19,8 @@ struct PvdEntry {
 // DataSet without a timestep or file, a timestep that is not a finite number, an unterminated tag.
 std::vector<PvdEntry> read_pvd(const std::string& path);
 
-// Writes a collection through write_file_atomically (times as the shortest text that reads back to the same double).
+// Writes a collection through write_file_atomically (times as the shortest text that reads back to
+// the same double).
 void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
 
 // A collection kept in memory and on disk: every add() rewrites the file.
