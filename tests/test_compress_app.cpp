@@ -22,6 +22,17 @@ namespace {
 
 using test::read_all;
 
+// Starts `command` through the shell in the background, its output discarded; its pid (< 0 if
+// fork failed).
+pid_t start_quietly(const std::string& command) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
+    ::_exit(127);
+  }
+  return pid;
+}
+
 namespace fs = std::filesystem;
 
 class CompressApp : public ::testing::Test {
@@ -77,12 +88,8 @@ TEST_F(CompressApp, InterruptedRunResumesToTheSameBits) {
 
   const std::string command =
       std::string(AGGLO_APP_DIR) + "/agglo-compress " + common() + " --threads 2 --out " + part;
-  const pid_t pid = ::fork();
+  const pid_t pid = start_quietly(command);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
-    ::_exit(127);
-  }
   // Interrupt once the run is under way: a few series rows written.
   for (int tries = 0; tries < 6000; ++tries) {
     std::ifstream series(part + "/series.csv");
@@ -123,12 +130,8 @@ TEST_F(CompressApp, ASecondWriterIsRefusedAndTheFirstEndsAsIfAlone) {
 
   const std::string command =
       std::string(AGGLO_APP_DIR) + "/agglo-compress " + common() + " --out " + shared;
-  const pid_t pid = ::fork();
+  const pid_t pid = start_quietly(command);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
-    ::_exit(127);
-  }
   // Once the first holds the folder, a second (another friction, another strain) is refused.
   for (int tries = 0; tries < 6000; ++tries) {
     if (read_all(shared + "/.agglo.lock").rfind("pid ", 0) == 0) break;

@@ -73,14 +73,18 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
                           wall_friction};
   limits_ = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
 
-  double sum_r = 0;
-  for (double r : granule.radius)
+  double sum_r = 0, sum_r3 = 0, sum_r4 = 0;
+  for (double r : granule.radius) {
+    const double r3 = r * r * r;
     sum_r += r;
+    sum_r3 += r3;
+    sum_r4 += r3 * r;
+  }
   mean_radius_ = sum_r / static_cast<double>(granule.size());
-  volume_mean_radius_ = granule_measures(granule).volume_mean_radius;
+  volume_mean_radius_ = sum_r4 / sum_r3;  // as granule_measures sums it
   const double solid = agglo::liquid_volume(granule, 1.0);
   if (config.liquid.amount == LiquidAmount::volume_ratio)
-    liquid_volume_ = agglo::liquid_volume(granule, config.liquid.volume_ratio);
+    liquid_volume_ = config.liquid.volume_ratio * solid;  // liquid_volume's own product
   const double z_lo = lowest_surface(granule), z_hi = highest_surface(granule);
 
   const double skin = Simulation::default_skin(granule);
