@@ -110,6 +110,7 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_FALSE(c.compress.wet_platens);
   EXPECT_FALSE(c.run.dt.has_value());
   EXPECT_EQ(c.run.dt_max, 1e-9);
+  EXPECT_EQ(c.run.spring_safety, 0.1);
   EXPECT_EQ(c.run.seed, 1u);
   EXPECT_EQ(c.run.threads, 0);
   EXPECT_EQ(c.run.checkpoint_every, 100000);
@@ -118,6 +119,7 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_EQ(c.study.samples, 1);
   EXPECT_EQ(c.study.jobs, 1);
   EXPECT_EQ(c.study.threads_per_job, 1);
+  EXPECT_TRUE(c.study.variants.empty());
   EXPECT_TRUE(c.slurm.partition.empty());
   EXPECT_TRUE(c.slurm.extra.empty());
 }
@@ -378,6 +380,8 @@ TEST(ConfigErrors, EveryRange) {
       {"compress.wall_friction", "-1", "0", ">= 0"},
       {"run.dt", "0", "1e-10", "> 0"},
       {"run.dt_max", "0", "1e-10", "> 0"},
+      {"run.spring_safety", "0", "0.05", "in (0, 0.5]"},
+      {"run.spring_safety", "0.51", "0.5", "in (0, 0.5]"},
       {"run.seed", "-1", "0", ">= 0"},
       {"run.threads", "-1", "0", ">= 0"},
       {"run.checkpoint_every", "-1", "0", ">= 0"},
@@ -528,10 +532,65 @@ TEST(ConfigToml, WritesEveryKey) {
     EXPECT_NE(text.find(std::string("\n") + line + "\n"), std::string::npos) << line << "\n"
                                                                              << text;
   }
-  // Unset optionals other than dt are left out.
+  // Unset optionals other than dt are left out, and run.spring_safety at its default (stage
+  // records written before it existed still match); any other value is written.
+  EXPECT_EQ(text.find("spring_safety"), std::string::npos);
+  Config safer;
+  safer.run.spring_safety = 0.05;
+  EXPECT_NE(to_toml(safer).find("\nspring_safety = 0.05\n"), std::string::npos);
+  EXPECT_EQ(parse_config(to_toml(safer), "to_toml"), safer);
+  EXPECT_EQ(setting_text(Config{}, "run.spring_safety"), "0.1");
+  EXPECT_EQ(setting_text(Config{}, "compress.inertial_number"), "0.001");
+  EXPECT_EQ(setting_text(Config{}, "compress.nothing"), std::nullopt);
   EXPECT_EQ(text.find("kappa"), std::string::npos);
   EXPECT_EQ(text.find("platen_speed"), std::string::npos);
   EXPECT_EQ(text.find("wall_friction"), std::string::npos);
+}
+
+// ------------------------------------------------------------------------------------------------
+// study.variants
+
+TEST(ConfigVariants, ItemsAreSettingsOfTheCompression) {
+  const Config c =
+      with_set({"study.variants=[\"run.spring_safety=0.05\", "
+                "\"contact.damping_ratio=0.2  run.spring_safety=0.2\", "
+                "\"contact.damping=capped_per_mode\"]"});
+  ASSERT_EQ(c.study.variants.size(), 3u);
+  EXPECT_EQ(c.study.variants[1], "contact.damping_ratio=0.2  run.spring_safety=0.2");
+  EXPECT_EQ(variant_overrides(c.study.variants[1], "x"),
+            (std::vector<std::pair<std::string, std::string>>{{"contact.damping_ratio", "0.2"},
+                                                              {"run.spring_safety", "0.2"}}));
+  Config v;
+  apply_variant(v, c.study.variants[1], "study.variants");
+  EXPECT_EQ(v.contact.damping_ratio, 0.2);
+  EXPECT_EQ(v.run.spring_safety, 0.2);
+  apply_variant(v, c.study.variants[2], "study.variants");
+  EXPECT_EQ(v.contact.damping, DampingMode::capped_per_mode);
+  EXPECT_EQ(parse_config(to_toml(c), "to_toml"), c);
+}
+
+TEST(ConfigVariants, WhatCannotVaryIsRefusedByName) {
+  const auto error = [](const std::string& item) {
+    return set_error("study.variants=[\"run.dt=1e-10\", \"" + item + "\"]");
+  };
+  for (const char* key : {"particles.size_ratio=2", "pack.particles=100", "granule.particles=10"}) {
+    const std::string msg = error(key);
+    EXPECT_NE(msg.find("study.variants"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("item 2"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("changes the packing or the granule"), std::string::npos) << msg;
+  }
+  EXPECT_NE(error("contact.friction=0.1").find("study.friction"), std::string::npos);
+  EXPECT_NE(error("run.seed=3").find("seed"), std::string::npos);
+  EXPECT_NE(error("liquid.volume_ratio=0.01").find("study.liquid"), std::string::npos);
+  EXPECT_NE(error("liquid.debonding_distance=0.1").find("study.liquid"), std::string::npos);
+  EXPECT_NE(error("study.samples=2").find("not a study"), std::string::npos);
+  // Malformed items and bad values are named as --set names them.
+  EXPECT_NE(error("run.spring_safety").find("section.key=value"), std::string::npos);
+  EXPECT_NE(error("").find("the item is empty"), std::string::npos);
+  const std::string range = error("run.spring_safety=0.7");
+  EXPECT_NE(range.find("run.spring_safety"), std::string::npos) << range;
+  EXPECT_NE(range.find("in (0, 0.5]"), std::string::npos) << range;
+  EXPECT_NE(error("compress.nothing=1").find("nothing"), std::string::npos);
 }
 
 TEST(ConfigToml, RoundTripIsExact) {

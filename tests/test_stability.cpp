@@ -225,5 +225,81 @@ TEST(StabilityCriterion, AtTwiceTheLimitTheClusterDiverges) {
   EXPECT_GT(fcc_energy_growth(2.0, 3000), 10.0);
 }
 
+// The spring limit over run.spring_safety's range (0, 0.5]: the same fcc cluster without any
+// dashpot (so the damping limit plays no part), at dt = c sqrt(m*/k). Velocity Verlet keeps an
+// oscillator's energy bounded while omega dt < 2; the cluster's stiffest collective mode is about
+// twice the pair's (omega dt ~ 2c), so every c of the range stays bounded and c = 2 diverges.
+double undamped_energy_growth(double spring_safety, std::uint64_t steps) {
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_n = c.gamma_t = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.tangential = false;
+  const StabilityLimits l = stability_limits(c, s, spring_safety);
+  EXPECT_EQ(l.spring_safety, spring_safety);
+  EXPECT_DOUBLE_EQ(l.dt_spring, spring_safety * std::sqrt(0.5 * mass(1e-6) / c.k_n));
+  ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);
+  const double skin = Simulation::default_skin(p);
+  Simulation sim(std::move(p), c, l.dt_spring, skin);
+  const auto energy = [&] {
+    double elastic = 0;
+    for (double h : sim.pair_forces().gap)
+      elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
+    return kinetic_energy(sim.particles()) + elastic;
+  };
+  const double e0 = energy();
+  double worst = 0;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    try {
+      sim.step();
+    } catch (const DivergenceError&) {
+      return INFINITY;
+    }
+    const double e = energy();
+    if (!std::isfinite(e)) return INFINITY;
+    worst = std::max(worst, e / e0);
+  }
+  return worst;
+}
+
+TEST(StabilityCriterion, EverySpringSafetyOfTheRangeKeepsTheUndampedClusterBounded) {
+  for (const double c : {0.05, 0.1, 0.2, 0.3, 0.5}) {
+    SCOPED_TRACE(c);
+    // Energy is conserved up to Verlet's bounded oscillation, a few per cent at c = 0.5.
+    EXPECT_LE(undamped_energy_growth(c, 3000), 1.1);
+  }
+}
+
+TEST(StabilityCriterion, FarBeyondTheSpringLimitTheUndampedClusterDiverges) {
+  EXPECT_GT(undamped_energy_growth(2.0, 3000), 10.0);
+}
+
+TEST(TimeStep, SpringSafetySetsTheSpringLimitAndItsRefusal) {
+  ContactParams c = table1();
+  c.damping = DampingMode::capped;
+  c.damping_ratio = 0.2;  // the damping limit far away: the spring limit binds
+  const StabilityLimits a = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9, 0.1);
+  const StabilityLimits b = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9, 0.2);
+  EXPECT_EQ(a.dt, a.dt_spring);
+  EXPECT_DOUBLE_EQ(b.dt_spring, 2.0 * a.dt_spring);
+  EXPECT_EQ(b.to_json().at("dt_limit_spring_safety"), 0.2);
+  EXPECT_EQ(StabilityLimits::from_json(b.to_json()).spring_safety, 0.2);
+  // A record written before the key existed reads as the default.
+  nlohmann::json old = a.to_json();
+  old.erase("dt_limit_spring_safety");
+  EXPECT_EQ(StabilityLimits::from_json(old).spring_safety, 0.1);
+  // A requested step between the two limits passes under 0.2 and is refused under 0.1, naming
+  // the key.
+  const double dt = 1.5 * a.dt_spring;
+  EXPECT_NO_THROW(choose_time_step(c, sizes(5.0), dt, 1e-9, 0.2));
+  try {
+    choose_time_step(c, sizes(5.0), dt, 1e-9, 0.1);
+    ADD_FAILURE() << "not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.spring_safety"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace agglo

@@ -537,6 +537,8 @@ TEST(StudyApp, BadGridIsRefusedBeforeAnyRun) {
       {"study.samples=0", "study.samples"},
       {"study.friction=[0.4,0.4]", "study.friction"},
       {"study.liquid=[\"debonding_distance=0.1\",\"debonding_distance=0.10\"]", "study.liquid"},
+      {"'study.variants=[\"run.dt=1e-10\",\"run.dt=1e-10\"]'", "share the run folder name dt1e-10"},
+      {"'study.variants=[\"granule.particles=100\"]'", "changes the packing or the granule"},
       // A granule its packing cannot hold one d_max from the walls: known before packing.
       {"pack.particles=600 --set granule.particles=150 --set study.size_ratio=[1,2]",
        "set pack.particles to at least"},
@@ -550,6 +552,149 @@ TEST(StudyApp, BadGridIsRefusedBeforeAnyRun) {
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir)) << "nothing written for " << c.set;
   }
+}
+
+// A convergence study on synthetic summaries: folder names, the paired changes and verdicts
+// against numbers worked out by hand, study.json's rows and the figure's data.
+TEST(StudyApp, VariantsAreComparedWithTheirBaseOnTheSameGranules) {
+  const std::string dir = folder("variants");
+  fs::remove_all(dir);
+  write_all(dir + "/grid.toml", R"([study]
+friction = [0.4]
+size_ratio = [1.0]
+samples = 2
+variants = ["compress.inertial_number=1e-2", "run.spring_safety=0.05",
+            "contact.damping_ratio=0.5 run.spring_safety=0.2"]
+)");
+  const fs::path out = dir + "/study";
+  // sigma_p/sigma_c per sample: base 1.0 and 1.2 (sd 0.1414, 12.86 % of the mean 1.1); the
+  // fast loading 30 % higher on both granules (beyond); the smaller step +2 % and 0 % (within).
+  const std::map<std::string, std::pair<double, double>> values = {
+      {"base", {1.0, 1.2}},
+      {"inertial_number1e-2", {1.3, 1.56}},
+      {"spring_safety0.05", {1.02, 1.2}},
+      {"damping_ratio0.5+spring_safety0.2", {1.0, 1.2}}};
+  for (const auto& [label, v] : values)
+    for (int s = 0; s < 2; ++s) {
+      const double x = s == 0 ? v.first : v.second;
+      const json summary = {{"peak_found", true},
+                            {"peak_stress_ratio", x},
+                            {"peak_strain", 0.05},
+                            {"peak_stress", 1e4 * x},
+                            {"packing_fraction", 0.62},
+                            {"wet_coordination", 6.0},
+                            {"dt", 1e-9},
+                            {"steps", 1000},
+                            {"wall_seconds", 2.0}};
+      write_all(out / fmt::format("runs/sr1/s{}/{}/mu0.40/compress/summary.json", s, label),
+                summary.dump(2));
+    }
+  const test::AppResult r =
+      test::run_app("study", "--config " + dir + "/grid.toml --out " + out.string() +
+                                 " --report-only --gnuplot none");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("beyond scatter:  size ratio 1, mu 0.4: inertial_number1e-2"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("within scatter:  size ratio 1, mu 0.4: spring_safety0.05"),
+            std::string::npos)
+      << r.output;
+
+  const json study = read_json(out / "study.json");
+  std::map<std::string, json> rows;
+  for (const json& row : study["convergence"]["rows"])
+    rows[row["condition"]] = row;
+  ASSERT_EQ(rows.size(), 4u) << study.dump(2);
+  const double scatter = std::sqrt(0.02) / 1.1;
+  EXPECT_EQ(rows["base"]["verdict"], "base");
+  EXPECT_NEAR(rows["base"]["base_scatter"].get<double>(), scatter, 1e-12);
+  EXPECT_NEAR(rows["inertial_number1e-2"]["paired_change"].get<double>(), 0.3, 1e-12);
+  EXPECT_NEAR(rows["inertial_number1e-2"]["paired_change_std"].get<double>(), 0.0, 1e-12);
+  EXPECT_EQ(rows["inertial_number1e-2"]["verdict"], "beyond scatter");
+  EXPECT_NEAR(rows["spring_safety0.05"]["paired_change"].get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(rows["spring_safety0.05"]["paired_change_std"].get<double>(), std::sqrt(2e-4), 1e-12);
+  EXPECT_EQ(rows["spring_safety0.05"]["verdict"], "within scatter");
+  EXPECT_EQ(rows["damping_ratio0.5+spring_safety0.2"]["paired_change"].get<double>(), 0.0);
+  EXPECT_NEAR(rows["inertial_number1e-2"]["peak_stress_ratio"].get<double>(), 1.43, 1e-12);
+
+  // Each condition has its own results; the top report sets them side by side.
+  for (const auto& [label, v] : values)
+    EXPECT_TRUE(fs::exists(out / label / "report.md")) << label;
+  const std::string report = read_all(out / "report.md");
+  EXPECT_NE(report.find("| `inertial_number1e-2` |"), std::string::npos) << report;
+  EXPECT_NE(report.find("**beyond scatter**"), std::string::npos) << report;
+  EXPECT_NE(report.find("| +30.0 "), std::string::npos) << report;
+  // A figure per setting varied alone, with the base at its own value; none for the pair.
+  // Rows of "value mean std samples".
+  const auto rows_of = [](const fs::path& path) {
+    std::vector<std::vector<double>> out;
+    std::istringstream in(read_all(path));
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream cells(line);
+      std::vector<double> row;
+      for (double x; cells >> x;)
+        row.push_back(x);
+      out.push_back(row);
+    }
+    return out;
+  };
+  const auto fig = rows_of(out / "convergence_inertial_number.dat");
+  ASSERT_EQ(fig.size(), 2u);
+  EXPECT_EQ(fig[0][0], 1e-3);  // the base at its own value, sorted
+  EXPECT_NEAR(fig[0][1], 1.1, 1e-12);
+  EXPECT_NEAR(fig[0][2], std::sqrt(0.02), 1e-12);
+  EXPECT_EQ(fig[0][3], 2);
+  EXPECT_EQ(fig[1][0], 1e-2);
+  EXPECT_NEAR(fig[1][1], 1.43, 1e-12);
+  const auto safety = rows_of(out / "convergence_spring_safety.dat");
+  ASSERT_EQ(safety.size(), 2u);
+  EXPECT_EQ(safety[0][0], 0.05);
+  EXPECT_NEAR(safety[0][1], 1.11, 1e-12);
+  EXPECT_EQ(safety[1][0], 0.1);
+  EXPECT_FALSE(fs::exists(out / "convergence_damping_ratio.dat"));
+}
+
+// A real variant that the packing reads too (the damping cap) compresses the base's granule, not
+// a new one: agglo-run --keep-granule.
+TEST(StudyApp, AVariantCompressesTheBaseGranule) {
+  const std::string dir = folder("keep");
+  fs::remove_all(dir);
+  write_all(dir + "/tiny.toml", std::string(kTiny) + R"(
+variants = ["contact.damping_ratio=0.5"]
+)");
+  const std::string args = "--config " + std::string(AGGLO_SOURCE_DIR) +
+                           "/data/presets/quick.toml --config " + dir +
+                           "/tiny.toml --set study.size_ratio=[2.0] --set study.friction=[0.4] "
+                           "--out " +
+                           dir + "/study --gnuplot none";
+  const test::AppResult r = test::run_app("study", args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path runs = fs::path(dir) / "study/runs/sr2/s0";
+  EXPECT_EQ(read_all(runs / "base/mu0.40/granule/granule.xyzr"),
+            read_all(runs / "damping_ratio0.5/mu0.40/granule/granule.xyzr"));
+  EXPECT_NE(read_all(runs / "damping_ratio0.5/mu0.40/agglo-run.log").find("keeping the granule"),
+            std::string::npos);
+  const std::string inputs = read_all(runs / "damping_ratio0.5/mu0.40/compress/inputs.toml");
+  EXPECT_NE(inputs.find("damping_ratio = 0.5"), std::string::npos) << inputs;
+  EXPECT_NE(inputs.find("# the granule kept (--keep-granule), made from:"), std::string::npos);
+  const json base = read_json(runs / "base/mu0.40/compress/summary.json");
+  const json variant = read_json(runs / "damping_ratio0.5/mu0.40/compress/summary.json");
+  EXPECT_EQ(base["particles"], variant["particles"]);
+  EXPECT_GT(variant["dt"].get<double>(), base["dt"].get<double>()) << "the cap lifts the step";
+
+  // Rerun: nothing runs again.
+  const auto before = fs::last_write_time(runs / "damping_ratio0.5/mu0.40/compress/summary.json");
+  ASSERT_EQ(test::run_app("study", args).exit_code, 0);
+  EXPECT_EQ(fs::last_write_time(runs / "damping_ratio0.5/mu0.40/compress/summary.json"), before);
+
+  // agglo-run --keep-granule without a granule says what is missing.
+  const test::AppResult alone =
+      test::run_app("run", "--config " + std::string(AGGLO_SOURCE_DIR) +
+                               "/data/presets/quick.toml --keep-granule --out " + dir + "/empty");
+  EXPECT_NE(alone.exit_code, 0);
+  EXPECT_NE(alone.output.find("--keep-granule"), std::string::npos) << alone.output;
+  EXPECT_NE(alone.output.find("no finished granule to keep"), std::string::npos) << alone.output;
 }
 
 }  // namespace

@@ -7,6 +7,11 @@
 // included: DIR/<stage>/inputs.toml) is reused; a compression interrupted by a signal resumes from
 // its checkpoint; a finished one is left as it is. SIGINT/SIGTERM reach the running stage, which
 // checkpoints; agglo-run then exits with its code.
+//
+// --keep-granule takes DIR/pack and DIR/granule as they are, whatever configuration made them, and
+// compresses under this one: agglo-study's variants (a convergence study) compress the same
+// granules under other settings of the compression, some of which (the damping, the time step)
+// the packing reads too.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -49,6 +54,15 @@ std::string read_text(const fs::path& path) {
   return in ? s.str() : std::string();
 }
 
+// Every line of `text` as a TOML comment.
+std::string commented(const std::string& text) {
+  std::string out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    out += "# " + line + "\n";
+  return out;
+}
+
 // The configuration keys each stage reads, as TOML: equal text means the same inputs.
 Config pack_keys(const Config& c) {
   Config k;
@@ -62,6 +76,7 @@ Config pack_keys(const Config& c) {
   k.run.seed = c.run.seed;
   k.run.dt = c.run.dt;
   k.run.dt_max = c.run.dt_max;
+  k.run.spring_safety = c.run.spring_safety;
   return k;
 }
 std::string pack_inputs(const Config& c) {
@@ -147,6 +162,10 @@ int main(int argc, char** argv) {
   app::CommonOptions common;
   common.out_dir = "out/run";
   app::add_common_options(cli, common);
+  bool keep_granule = false;
+  cli.add_flag("--keep-granule", keep_granule,
+               "compress the granule already in DIR/granule (and its DIR/pack) as it is, "
+               "whatever configuration made it");
   return app::run_app("run", argc, argv, cli, [&]() -> int {
     const Config config = app::resolve_config(common);
     // Known from the configuration: refused before the packing runs, not after it.
@@ -186,21 +205,38 @@ int main(int argc, char** argv) {
     };
 
     const fs::path pack = out / "pack", granule = out / "granule", compress = out / "compress";
-    const std::string pack_key = pack_inputs(config), granule_key = granule_inputs(config),
-                      compress_key = compress_inputs(config);
+    const std::string pack_key = pack_inputs(config), granule_key = granule_inputs(config);
+    // A kept granule is an input of the compression too: a new one (the study's reference
+    // redone) makes the compression run again.
+    const std::string compress_key =
+        compress_inputs(config) + (keep_granule
+                                       ? "\n# the granule kept (--keep-granule), made from:\n" +
+                                             commented(read_text(granule / "inputs.toml"))
+                                       : std::string());
     bool fresh = false;
-    if (!reusable(pack, pack_key, {"packing.xyzr", "pack.json"})) {
+    if (keep_granule) {
+      for (const fs::path& f :
+           {pack / "inputs.toml", granule / "inputs.toml", granule / "granule.xyzr"})
+        if (!fs::exists(f))
+          throw RunError(
+              fmt::format("--keep-granule: {} is missing: no finished granule to keep "
+                          "(run agglo-run without --keep-granule first)",
+                          f.string()));
+      if (!common.quiet)
+        fmt::print(stderr, "agglo-run: keeping the granule in {} as it is\n", granule.string());
+    } else if (!reusable(pack, pack_key, {"packing.xyzr", "pack.json"})) {
       if (const int code = stage("agglo-pack", pack, {}, pack_key)) return code;
       fresh = true;
     } else if (!common.quiet) {
       fmt::print(stderr, "agglo-run: reusing the packing in {}\n", pack.string());
     }
-    if (fresh || !reusable(granule, granule_key, {"granule.xyzr", "granule.json"})) {
+    if (!keep_granule &&
+        (fresh || !reusable(granule, granule_key, {"granule.xyzr", "granule.json"}))) {
       if (const int code = stage("agglo-extract", granule,
                                  {"--input", (pack / "packing.xyzr").string()}, granule_key))
         return code;
       fresh = true;
-    } else if (!common.quiet) {
+    } else if (!keep_granule && !common.quiet) {
       fmt::print(stderr, "agglo-run: reusing the granule in {}\n", granule.string());
     }
 

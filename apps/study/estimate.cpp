@@ -31,9 +31,7 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
   const int per_point = std::max(1, threads);
   const Throughput speed = measure_throughput(config, config.granule.particles, per_point);
   const int groups = grid.samples;  // (size ratio, sample) groups per size ratio
-  // Points per (size ratio, sample) group: every friction under every liquid amount.
-  const int frictions =
-      static_cast<int>(grid.frictions.size() * std::max<std::size_t>(1, grid.liquids.size()));
+  const int frictions = static_cast<int>(grid.frictions.size());
   std::vector<Row> rows;
   for (double ratio : grid.size_ratios) {
     Config c = config;
@@ -41,26 +39,37 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
     const double pack_steps = packing_steps(c);
     rows.push_back({"pack", ratio, groups, static_cast<double>(c.pack.particles), pack_steps,
                     c.pack.particles * pack_steps / speed.dry_packing});
-    const CompressionSteps s = compression_steps(c);
-    rows.push_back({"compress", ratio, groups * frictions, static_cast<double>(c.granule.particles),
-                    s.total(), c.granule.particles * s.total() / speed.wet_compression});
+    // Every condition (liquid amount, variant) of a group compresses its granule at every
+    // friction; a variant's time step or loading speed changes its steps.
+    for (std::size_t k = 0; k < grid.conditions.size(); ++k) {
+      Config v = condition_config(config, grid, k);
+      v.particles.size_ratio = ratio;
+      const CompressionSteps s = compression_steps(v);
+      const std::string label = grid.conditions[k].label;
+      rows.push_back({label.empty() ? "compress" : "compress " + label, ratio, groups * frictions,
+                      static_cast<double>(v.granule.particles), s.total(),
+                      v.granule.particles * s.total() / speed.wet_compression});
+    }
   }
 
+  std::size_t width = 9;
+  for (const Row& r : rows)
+    width = std::max(width, r.stage.size());
   std::string out = fmt::format(
       "agglo-study --estimate: {} points; speed measured here on a jittered fcc granule of {} "
       "particles at {} thread{}: {:.2f} M particle-steps/s wet (compression), {:.2f} M dry "
       "(packing)\n",
       grid.points.size(), std::clamp(config.granule.particles, 100, 4000), per_point,
       per_point == 1 ? "" : "s", speed.wet_compression / 1e6, speed.dry_packing / 1e6);
-  out +=
-      fmt::format("{:<9} {:>10} {:>5} {:>9} {:>11} {:>16} {:>11} {:>11}\n", "stage", "size ratio",
-                  "runs", "particles", "steps/run", "particle-steps", "time/run", "time, all");
+  out += fmt::format("{:<{}} {:>10} {:>5} {:>9} {:>11} {:>16} {:>11} {:>11}\n", "stage", width,
+                     "size ratio", "runs", "particles", "steps/run", "particle-steps", "time/run",
+                     "time, all");
   double total = 0;
   for (const Row& r : rows) {
     const double all = r.seconds * r.runs;
     total += all;
-    out += fmt::format("{:<9} {:>10g} {:>5} {:>9.0f} {:>11.3g} {:>16.3g} {:>11} {:>11}\n", r.stage,
-                       r.size_ratio, r.runs, r.particles, r.steps, r.particles * r.steps,
+    out += fmt::format("{:<{}} {:>10g} {:>5} {:>9.0f} {:>11.3g} {:>16.3g} {:>11} {:>11}\n", r.stage,
+                       width, r.size_ratio, r.runs, r.particles, r.steps, r.particles * r.steps,
                        duration(r.seconds), duration(all));
   }
   const int jobs = std::max(1, config.study.jobs);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <bit>
+#include <cctype>
 #include <charconv>
 #include <map>
 
@@ -56,6 +57,23 @@ std::uint64_t point_seed(std::uint64_t base_seed, double size_ratio, int sample)
   return h >> 1;  // run.seed is a TOML integer: at most 2^63 - 1
 }
 
+std::string variant_label(const std::string& item) {
+  std::string label;
+  for (const auto& [key, value] : variant_overrides(item, "study.variants")) {
+    const std::string leaf = key.substr(key.find('.') + 1);
+    double number = 0;
+    const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), number);
+    const bool numeric = error == std::errc() && end == value.data() + value.size();
+    std::string text = leaf + (numeric ? "" : "-") + value;
+    for (char& ch : text)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-' ||
+            ch == '+'))
+        ch = '-';
+    label += (label.empty() ? "" : "+") + text;
+  }
+  return label;
+}
+
 Grid make_grid(const Config& config) {
   const StudyConfig& s = config.study;
   check_distinct(s.size_ratio, 0, "size_ratio", "sr");
@@ -80,24 +98,56 @@ Grid make_grid(const Config& config) {
           it->second, item, label));
     grid.liquid_labels.push_back(label);
   }
-  const std::size_t liquids = std::max<std::size_t>(1, s.liquid.size());
+  if (!s.variants.empty()) {
+    std::map<std::string, std::string> seen = {{kBaseVariant, "the configuration itself"}};
+    grid.variants.push_back("");
+    grid.variant_labels.push_back(kBaseVariant);
+    for (const std::string& item : s.variants) {
+      const std::string label = variant_label(item);
+      const auto [it, fresh] = seen.emplace(label, item);
+      if (!fresh)
+        throw InputError(fmt::format(
+            "study.variants: \"{}\" and {} share the run folder name {}; list each variant once",
+            item, it->first == kBaseVariant ? it->second : "\"" + it->second + "\"", label));
+      grid.variants.push_back(item);
+      grid.variant_labels.push_back(label);
+    }
+  }
+  const std::size_t liquids = std::max<std::size_t>(1, grid.liquids.size());
+  const std::size_t variants = std::max<std::size_t>(1, grid.variants.size());
+  for (std::size_t k = 0; k < liquids; ++k)
+    for (std::size_t v = 0; v < variants; ++v) {
+      Condition c;
+      c.liquid_index = k;
+      c.variant_index = v;
+      if (!grid.liquids.empty()) c.label = grid.liquid_labels[k];
+      if (!grid.variants.empty()) c.label += (c.label.empty() ? "" : "/") + grid.variant_labels[v];
+      grid.conditions.push_back(c);
+    }
   for (std::size_t a = 0; a < s.size_ratio.size(); ++a)
     for (int sample = 0; sample < s.samples; ++sample) {
       const std::size_t leader = grid.points.size();
-      for (std::size_t k = 0; k < liquids; ++k)
+      for (std::size_t k = 0; k < grid.conditions.size(); ++k)
         for (std::size_t m = 0; m < s.friction.size(); ++m) {
+          const Condition& c = grid.conditions[k];
           Point p;
           p.size_index = a;
           p.friction_index = m;
-          p.liquid_index = k;
-          if (!s.liquid.empty()) p.liquid = grid.liquid_labels[k];
+          p.condition_index = k;
+          if (!grid.liquids.empty()) {
+            p.liquid = grid.liquid_labels[c.liquid_index];
+            p.liquid_item = grid.liquids[c.liquid_index];
+          }
+          if (!grid.variants.empty()) {
+            p.variant = grid.variant_labels[c.variant_index];
+            p.variant_item = grid.variants[c.variant_index];
+          }
           p.sample = sample;
           p.size_ratio = s.size_ratio[a];
           p.friction = s.friction[m];
           p.seed = point_seed(config.run.seed, p.size_ratio, sample);
-          const std::string liquid = s.liquid.empty() ? std::string() : grid.liquid_labels[k] + "/";
-          p.name = fmt::format("sr{}/s{}/{}mu{}", number_label(p.size_ratio, 0), sample, liquid,
-                               number_label(p.friction, 2));
+          p.name = fmt::format("sr{}/s{}/{}{}mu{}", number_label(p.size_ratio, 0), sample, c.label,
+                               c.label.empty() ? "" : "/", number_label(p.friction, 2));
           p.index = grid.points.size();
           p.leader = leader;
           grid.points.push_back(p);
@@ -106,15 +156,24 @@ Grid make_grid(const Config& config) {
   return grid;
 }
 
-Grid liquid_subgrid(const Grid& grid, std::size_t liquid_index) {
+Grid condition_subgrid(const Grid& grid, std::size_t condition_index) {
+  const Condition& c = grid.conditions.at(condition_index);
   Grid sub = grid;
-  sub.liquids = {grid.liquids.at(liquid_index)};
-  sub.liquid_labels = {grid.liquid_labels.at(liquid_index)};
+  if (!grid.liquids.empty()) {
+    sub.liquids = {grid.liquids[c.liquid_index]};
+    sub.liquid_labels = {grid.liquid_labels[c.liquid_index]};
+  }
+  if (!grid.variants.empty()) {
+    sub.variants = {grid.variants[c.variant_index]};
+    sub.variant_labels = {grid.variant_labels[c.variant_index]};
+  }
+  sub.conditions = {c};
+  sub.conditions[0].liquid_index = sub.conditions[0].variant_index = 0;
   sub.points.clear();
   for (const Point& p : grid.points) {
-    if (p.liquid_index != liquid_index) continue;
+    if (p.condition_index != condition_index) continue;
     Point q = p;
-    q.liquid_index = 0;
+    q.condition_index = 0;
     q.index = sub.points.size();
     q.leader = q.index - q.friction_index;
     sub.points.push_back(q);
@@ -122,12 +181,21 @@ Grid liquid_subgrid(const Grid& grid, std::size_t liquid_index) {
   return sub;
 }
 
+Config condition_config(const Config& config, const Grid& grid, std::size_t condition_index) {
+  const Condition& c = grid.conditions.at(condition_index);
+  Config out = config;
+  if (!grid.liquids.empty()) apply_liquid_amount(out, grid.liquids[c.liquid_index], "study.liquid");
+  if (!grid.variants.empty() && !grid.variants[c.variant_index].empty())
+    apply_variant(out, grid.variants[c.variant_index], "study.variants");
+  return out;
+}
+
 Config point_config(const Config& config, const Point& point) {
   Config c = config;
   c.particles.size_ratio = point.size_ratio;
   c.contact.friction = point.friction;
-  if (!config.study.liquid.empty())
-    apply_liquid_amount(c, config.study.liquid.at(point.liquid_index), "study.liquid");
+  if (!point.liquid_item.empty()) apply_liquid_amount(c, point.liquid_item, "study.liquid");
+  if (!point.variant_item.empty()) apply_variant(c, point.variant_item, "study.variants");
   c.run.seed = point.seed;
   c.study = StudyConfig{};
   c.slurm = SlurmConfig{};

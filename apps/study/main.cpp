@@ -1,6 +1,7 @@
 // agglo-study: the paper's parameter study (SPEC §4.5) in one command.
 //   agglo-study --config data/presets/quick.toml --out DIR
-// Runs the grid [study] friction x size_ratio x samples, each point an agglo-run into
+// Runs the grid [study] friction x size_ratio x samples (x study.liquid amounts x study.variants:
+// grid.hpp), each point an agglo-run into
 // DIR/runs/sr<size ratio>/s<sample>/mu<friction>/ (one packing and granule per size ratio and
 // sample, shared by every friction), study.jobs points at once with study.threads_per_job
 // threads each; then writes DIR/study.csv (every run), DIR/study.json (mean, std and count per
@@ -24,6 +25,7 @@
 #include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "cli.hpp"
+#include "convergence.hpp"
 #include "estimate.hpp"
 #include "figures.hpp"
 #include "folder_lock.hpp"
@@ -199,10 +201,11 @@ int main(int argc, char** argv) {
       if (!common.quiet) {
         fmt::print(
             stderr,
-            "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}), {} "
+            "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}{}), {} "
             "at once, {} threads each, into {}\n",
             grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
             grid.liquids.empty() ? "" : fmt::format(" x {} liquid amounts", grid.liquids.size()),
+            grid.variants.empty() ? "" : fmt::format(" x {} variants", grid.variants.size()),
             config.study.jobs, threads, runs_dir.string());
         if (cores > 0 && threads > 0 && static_cast<unsigned>(config.study.jobs * threads) > cores)
           fmt::print(stderr, "agglo-study: note: {} jobs x {} threads exceed the {} cores\n",
@@ -255,29 +258,32 @@ int main(int argc, char** argv) {
     }
     std::string figure_problems;
     std::vector<Trend> trends;
-    if (grid.liquids.empty()) {
+    nlohmann::json convergence_rows = nlohmann::json::array();
+    if (grid.conditions.size() == 1 && grid.conditions[0].label.empty()) {
       const StudyResults r = write_results(out, config, grid, runs, failed, gnuplot);
       trends = r.trends;
       figure_problems = r.figure_problem;
       drawn_any = r.drawn_any;
     } else {
-      // One set of tables, trends, figures and report per liquid amount, in its own folder;
-      // the top folder gets every run in study.csv and the amounts side by side.
+      // One set of tables, trends, figures and report per condition (liquid amount, variant),
+      // in its own folder; the top folder gets every run in study.csv and the conditions side by
+      // side.
       write_text(out / "study.csv", study_csv(runs));
       nlohmann::json by_liquid = nlohmann::json::object();
+      nlohmann::json by_condition = nlohmann::json::object();
       std::vector<LiquidStudy> studies;
-      for (std::size_t k = 0; k < grid.liquids.size(); ++k) {
-        const Grid sub = liquid_subgrid(grid, k);
+      std::vector<ConditionStudy> conditions;
+      for (std::size_t k = 0; k < grid.conditions.size(); ++k) {
+        const Condition& c = grid.conditions[k];
+        const Grid sub = condition_subgrid(grid, k);
         std::vector<RunRecord> sub_runs;
         for (const RunRecord& r : runs)
-          if (r.point->liquid_index == k) sub_runs.push_back(r);
+          if (r.point->condition_index == k) sub_runs.push_back(r);
         std::vector<FailedPoint> sub_failed;
-        const std::string prefix = grid.liquid_labels[k] + "/";
         for (const FailedPoint& f : failed)
-          if (f.name.find("/" + prefix) != std::string::npos) sub_failed.push_back(f);
-        Config sub_config = config;
-        apply_liquid_amount(sub_config, grid.liquids[k], "study.liquid");
-        const fs::path dir = out / grid.liquid_labels[k];
+          if (f.name.find("/" + c.label + "/") != std::string::npos) sub_failed.push_back(f);
+        const Config sub_config = condition_config(config, grid, k);
+        const fs::path dir = out / c.label;
         fs::create_directories(dir);
         const StudyResults r = write_results(dir, sub_config, sub, sub_runs, sub_failed, gnuplot);
         if (!r.figure_problem.empty())
@@ -285,31 +291,58 @@ int main(int argc, char** argv) {
         drawn_any = drawn_any || r.drawn_any;
         for (const Trend& t : r.trends) {
           Trend named = t;
-          named.claim = fmt::format("[{}] {}", grid.liquid_labels[k], t.claim);
+          named.claim = fmt::format("[{}] {}", c.label, t.claim);
           trends.push_back(named);
         }
-        studies.push_back({grid.liquid_labels[k], grid.liquids[k], sub, aggregate(sub, sub_runs)});
-        by_liquid[grid.liquid_labels[k]] = {{"liquid", grid.liquids[k]},
-                                            {"folder", grid.liquid_labels[k]}};
+        const std::vector<GridPoint> points = aggregate(sub, sub_runs);
+        const std::string liquid = grid.liquids.empty() ? "" : grid.liquids[c.liquid_index];
+        const std::string variant = grid.variants.empty() ? "" : grid.variants[c.variant_index];
+        if (grid.variants.empty()) {
+          studies.push_back({c.label, liquid, sub, points});
+          by_liquid[c.label] = {{"liquid", liquid}, {"folder", c.label}};
+        }
+        conditions.push_back({c.label, liquid, variant, sub_config, sub, points, sub_runs});
+        by_condition[c.label] = {{"liquid", liquid}, {"variant", variant}, {"folder", c.label}};
       }
       std::vector<std::string> failed_names;
       for (const FailedPoint& f : failed)
         failed_names.push_back(f.name);
-      nlohmann::json summary = {{"liquid", by_liquid},
+      nlohmann::json summary = {{"conditions", by_condition},
                                 {"points", grid.points.size()},
                                 {"finished", runs.size()},
                                 {"failed", failed_names}};
+      if (grid.variants.empty()) {
+        summary["liquid"] = by_liquid;
+        write_text(out / "report.md", liquid_report_markdown(config, grid, studies, failed));
+      } else {
+        const ConvergenceResult c =
+            write_convergence(out, config, grid, conditions, failed, gnuplot);
+        summary["convergence"] = c.json;
+        convergence_rows = c.json["rows"];
+        if (!c.figure_problem.empty())
+          figure_problems += (figure_problems.empty() ? "" : "\n") + c.figure_problem;
+        drawn_any = drawn_any || c.drawn_any;
+      }
       write_text(out / "study.json", summary.dump(2) + "\n");
-      write_text(out / "report.md", liquid_report_markdown(config, grid, studies, failed));
     }
 
     if (!common.quiet) {
-      for (const Trend& t : trends)
-        fmt::print("{:<14} {}\n", to_string(t.verdict) + ":", t.claim);
+      if (!grid.variants.empty()) {
+        // A convergence study: the variants' verdicts (each condition's trends are in its report).
+        for (const nlohmann::json& row : convergence_rows)
+          if (row["verdict"] != "base")
+            fmt::print("{:<16} size ratio {}, mu {}: {}\n", row["verdict"].get<std::string>() + ":",
+                       row["size_ratio"].get<double>(), row["friction"].get<double>(),
+                       row["condition"].get<std::string>());
+      } else {
+        for (const Trend& t : trends)
+          fmt::print("{:<14} {}\n", to_string(t.verdict) + ":", t.claim);
+      }
       fmt::print("results in {}/ (study.csv, study.json, report.md{})\n", out.string(),
-                 !drawn_any             ? ""
-                 : grid.liquids.empty() ? ", fig*.png"
-                                        : ", one folder of figures a liquid amount");
+                 !drawn_any ? ""
+                 : grid.conditions.size() == 1 && grid.conditions[0].label.empty()
+                     ? ", fig*.png"
+                     : ", one folder of figures a condition");
     }
     std::string problems;
     if (!failed.empty()) {

@@ -170,7 +170,7 @@ class Runner {
       r.start = Clock::now();
       r.summary_before = modified(run / "compress/summary.json");
       r.log_offset = prepare_point(run, config_, p);
-      r.pid = spawn_agglo_run(options_.agglo_run, run, options_.threads_per_job);
+      r.pid = spawn_agglo_run(options_.agglo_run, run, p, options_.threads_per_job);
       running_.push_back(r);
       outcome.state = State::running;
     } catch (const std::exception& e) {
@@ -331,7 +331,8 @@ std::uintmax_t prepare_point(const fs::path& run, const Config& config, const Po
   return fs::file_size(log);
 }
 
-pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, int threads) {
+pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, const Point& point,
+                      int threads) {
   const fs::path log = run / kRunLog;
   std::vector<std::string> args = {agglo_run.string(),
                                    "--config",
@@ -340,6 +341,7 @@ pid_t spawn_agglo_run(const fs::path& agglo_run, const fs::path& run, int thread
                                    std::to_string(threads),
                                    "--out",
                                    run.string()};
+  if (point.keeps_granule()) args.push_back("--keep-granule");
   pid_t pid = 0;
   const int error = app::spawn_logged(args, log, {}, pid);
   if (error != 0) throw RunError(fmt::format("cannot start {}: {}", args[0], std::strerror(error)));

@@ -75,9 +75,10 @@ std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
 std::uintmax_t prepare_point(const std::filesystem::path& run, const Config& config,
                              const Point& point);
 
-// Starts agglo-run for the point in `run` with its output appended to <run>/agglo-run.log.
+// Starts agglo-run for the point in `run` with its output appended to <run>/agglo-run.log
+// (with --keep-granule for a point of a variant).
 pid_t spawn_agglo_run(const std::filesystem::path& agglo_run, const std::filesystem::path& run,
-                      int threads);
+                      const Point& point, int threads);
 
 // The last "error:" line agglo-run and its stages wrote since `offset`, else the last line.
 std::string failure_line(const std::filesystem::path& log, std::uintmax_t offset);

@@ -474,7 +474,7 @@ int run_slurm_task(const Grid& grid, const Config& config, const RunnerOptions& 
     return 1;
   }
   const std::uintmax_t offset = prepare_point(run, config, p);
-  const pid_t pid = spawn_agglo_run(options.agglo_run, run, options.threads_per_job);
+  const pid_t pid = spawn_agglo_run(options.agglo_run, run, p, options.threads_per_job);
   g_child = pid;
   // The signals Slurm sends before a time limit or a scancel reach agglo-run, which checkpoints.
   std::signal(SIGTERM, forward_to_child);

@@ -446,4 +446,12 @@ nlohmann::json to_json(const std::vector<Trend>& trends) {
   return list;
 }
 
+bool well_defined_peak(const RunRecord& run) {
+  const auto flag = run.summary.find("peak_found");
+  if (flag == run.summary.end() || !flag->is_boolean() || !flag->get<bool>()) return false;
+  if (run.stress_ratio.size() < 3) return false;
+  const Shape shape = shape_of(run.strain, run.stress_ratio);
+  return shape.drop >= kMinDrop && shape.fall <= kMaxSuddenFall;
+}
+
 }  // namespace agglo::study

@@ -38,6 +38,9 @@ std::vector<Trend> check_convention_trends(const Grid& grid, const std::vector<G
 // The four combinations: number and volume mean radius x Z of all bonds and without rattlers.
 std::vector<TrendFields> convention_fields();
 
+// One run passes the "peak" trend's test: a peak found, a smooth decline after it.
+bool well_defined_peak(const RunRecord& run);
+
 std::string to_string(Trend::Verdict verdict);  // "holds", "does not hold", "not checked"
 nlohmann::json to_json(const std::vector<Trend>& trends);
 

@@ -71,7 +71,8 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   const double wall_friction = config.compress.wall_friction.value_or(contact.friction);
   const SizeClasses sizes{granule.min_radius(), granule.max_radius(), config.particles.density,
                           wall_friction};
-  limits_ = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
+  limits_ =
+      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety);
 
   double sum_r = 0, sum_r3 = 0, sum_r4 = 0;
   for (double r : granule.radius) {

@@ -278,6 +278,9 @@ struct Key {
   std::string_view name;
   Reader read;
   Writer write;
+  // Left out of to_toml at its default value, so that the stage records (inputs.toml) written
+  // before the key existed still match.
+  bool omitted_at_default = false;
 };
 
 struct Section {
@@ -434,6 +437,33 @@ Key liquid_list_key() {
           }};
 }
 
+// Added after studies were run: left out of to_toml at its default (Key::omitted_at_default).
+Key spring_safety_key() {
+  Key key = real_key("spring_safety", &Config::run, &RunConfig::spring_safety,
+                     Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "");
+  key.omitted_at_default = true;
+  return key;
+}
+
+// study.variants: each item is checked where it is written, as `--set` checks its keys.
+Key variant_list_key() {
+  return {"variants",
+          [](Config& c, const toml::node& n, const Source& s) {
+            const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
+            std::vector<std::string> items = read_list<std::string>(n, item_source, read_string);
+            for (std::size_t i = 0; i < items.size(); ++i) {
+              Config scratch;
+              apply_variant(
+                  scratch, items[i],
+                  items.size() > 1 ? fmt::format("{}: item {}", s.subject, i + 1) : s.subject);
+            }
+            c.study.variants = std::move(items);
+          },
+          [](const Config& c) {
+            return format_list(c.study.variants, [](const std::string& v) { return quote(v); });
+          }};
+}
+
 std::vector<Section> make_schema() {
   using C = Config;
   constexpr double half_pi = std::numbers::pi / 2;
@@ -488,8 +518,8 @@ std::vector<Section> make_schema() {
         boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens)}},
       {"run",
        {optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
-        real_key("dt_max", &C::run, &RunConfig::dt_max, positive, "s"), seed_key(),
-        integer_key("threads", &C::run, &RunConfig::threads, 0),
+        real_key("dt_max", &C::run, &RunConfig::dt_max, positive, "s"), spring_safety_key(),
+        seed_key(), integer_key("threads", &C::run, &RunConfig::threads, 0),
         integer_key("checkpoint_every", &C::run, &RunConfig::checkpoint_every, 0)}},
       {"study",
        {real_list_key("friction", &C::study, &StudyConfig::friction, non_negative),
@@ -497,7 +527,7 @@ std::vector<Section> make_schema() {
         integer_key("samples", &C::study, &StudyConfig::samples, 1),
         integer_key("jobs", &C::study, &StudyConfig::jobs, 1),
         integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1),
-        liquid_list_key()}},
+        liquid_list_key(), variant_list_key()}},
       {"slurm",
        {string_key("partition", &C::slurm, &SlurmConfig::partition),
         string_key("account", &C::slurm, &SlurmConfig::account),
@@ -640,8 +670,7 @@ toml::table parse_override_value(std::string_view value) {
   return doc;
 }
 
-void apply_override(Config& config, const std::string& text) {
-  const std::string subject = fmt::format("--set {}", text);
+void apply_override(Config& config, const std::string& text, const std::string& subject) {
   const auto eq = text.find('=');
   if (eq == std::string::npos)
     throw InputError(
@@ -663,6 +692,10 @@ void apply_override(Config& config, const std::string& text) {
     throw InputError(fmt::format("{}: {}", subject, unknown_key_message(*section, key_name)));
   const toml::table doc = parse_override_value(value);
   key->read(config, *doc.get("v"), Source{subject, std::string(value)});
+}
+
+void apply_override(Config& config, const std::string& text) {
+  apply_override(config, text, fmt::format("--set {}", text));
 }
 
 // The checks that involve more than one key, once every file and override is applied.
@@ -723,6 +756,51 @@ void apply_liquid_amount(Config& config, const std::string& item, const std::str
   }
 }
 
+std::vector<std::pair<std::string, std::string>> variant_overrides(const std::string& item,
+                                                                   const std::string& subject) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::string_view rest = item;
+  while (!(rest = trim(rest)).empty()) {
+    const std::string_view token = rest.substr(0, rest.find_first_of(" \t"));
+    rest.remove_prefix(token.size());
+    const auto eq = token.find('=');
+    if (eq == std::string_view::npos || eq == 0 || eq + 1 == token.size())
+      throw InputError(fmt::format(
+          "{}: \"{}\": each setting must be section.key=value (several separated by spaces, "
+          "e.g. \"contact.damping_ratio=0.2 run.spring_safety=0.2\")",
+          subject, token));
+    out.emplace_back(std::string(token.substr(0, eq)), std::string(token.substr(eq + 1)));
+  }
+  if (out.empty())
+    throw InputError(fmt::format(
+        "{}: the item is empty; give section.key=value (the configuration itself is always run, "
+        "as the variant \"base\")",
+        subject));
+  return out;
+}
+
+void apply_variant(Config& config, const std::string& item, const std::string& subject) {
+  for (const auto& [key, value] : variant_overrides(item, subject)) {
+    const std::string section = key.substr(0, key.find('.'));
+    std::string why;
+    if (section == "particles" || section == "pack" || section == "granule")
+      why =
+          "it changes the packing or the granule, and the variants of a study compress the same "
+          "granules: run one study per value instead (--set on the command line)";
+    else if (section == "study" || section == "slurm")
+      why = "a variant is one compression, not a study";
+    else if (key == "contact.friction")
+      why = "the friction is a dimension of the grid: list it in study.friction";
+    else if (key == "run.seed")
+      why = "the seed picks the granule; the samples of a study give its scatter";
+    else if (key == "liquid.amount" || key == "liquid.volume_ratio" ||
+             key == "liquid.debonding_distance")
+      why = "the amount of liquid is a dimension of the grid: list it in study.liquid";
+    if (!why.empty()) throw InputError(fmt::format("{}: {} cannot vary: {}", subject, key, why));
+    apply_override(config, key + "=" + value, fmt::format("{} ({})", subject, key));
+  }
+}
+
 double CapillaryConfig::kappa_value() const {
   return kappa ? *kappa : 2.0 * std::numbers::pi * surface_tension * std::cos(contact_angle);
 }
@@ -750,10 +828,23 @@ std::string to_toml(const Config& config) {
       "# Agglo configuration: every key of SPEC §7 with its resolved value (SI units).\n";
   for (const auto& section : schema()) {
     out += fmt::format("\n[{}]\n", section.name);
-    for (const auto& key : section.keys)
-      if (const auto value = key.write(config)) out += fmt::format("{} = {}\n", key.name, *value);
+    for (const auto& key : section.keys) {
+      const auto value = key.write(config);
+      if (value && !(key.omitted_at_default && value == key.write(Config{})))
+        out += fmt::format("{} = {}\n", key.name, *value);
+    }
   }
   return out;
+}
+
+std::optional<std::string> setting_text(const Config& config, const std::string& key) {
+  const auto dot = key.find('.');
+  const Section* section = find_section(std::string_view(key).substr(0, dot));
+  const Key* k = section && dot != std::string::npos
+                     ? find_key(*section, std::string_view(key).substr(dot + 1))
+                     : nullptr;
+  if (k == nullptr) return std::nullopt;
+  return k->write(config);
 }
 
 std::string to_string(DampingMode mode) {

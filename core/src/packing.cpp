@@ -337,7 +337,8 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   // sake of friction sweeps) leaves it out: 3.5x longer steps at size ratios 2 and 5. (k_t stays
   // as configured: the law's spring reset divides by it, and any damping mode is allowed.)
   const SizeClasses sizes{p0.min_radius(), p0.max_radius(), density, 0.0, contact.friction > 0.0};
-  result.limits = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max);
+  result.limits =
+      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety);
 
   double mean_d = 0.0;
   for (double d : diameters)

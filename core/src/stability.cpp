@@ -46,7 +46,8 @@ std::string micro(double metres) {
 
 }  // namespace
 
-StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
+StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
+                                 double spring_safety) {
   StabilityLimits out;
   // The tangential channel counts whatever the friction: a friction sweep then runs every point
   // at the same step (at mu = 0 it carries no force, and the step is only smaller than needed).
@@ -80,15 +81,17 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s) {
   const double r = s.r_min;
   const double m_eff = 0.5 * sphere_mass(r, s.density);
   const double k = s.tangential ? std::max(c.k_n, kSphereTangentialMobility * c.k_t) : c.k_n;
-  out.dt_spring = kSpringSafety * std::sqrt(m_eff / k);
+  out.dt_spring = spring_safety * std::sqrt(m_eff / k);
+  out.spring_safety = spring_safety;
   out.radius_spring = r;
   out.stiffness_spring = k;
   return out;
 }
 
 StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
-                                 std::optional<double> requested, double dt_max) {
-  StabilityLimits out = stability_limits(c, s);
+                                 std::optional<double> requested, double dt_max,
+                                 double spring_safety) {
+  StabilityLimits out = stability_limits(c, s, spring_safety);
   if (!requested) {
     out.automatic = true;
     out.dt = std::min({dt_max, kAutoDampingSafety * out.dt_damping, out.dt_spring});
@@ -108,11 +111,12 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
         c.gamma_n, c.gamma_t, ways_out));
   }
   if (dt > out.dt_spring) {
-    throw InputError(fmt::format(
-        "run.dt = {:g} s is too large: the spring limit dt <= {:g} sqrt(m*/k) gives {:.3g} s for "
-        "two particles of radius {} (k = {:g} N/m). {}",
-        dt, kSpringSafety, out.dt_spring, micro(out.radius_spring), out.stiffness_spring,
-        ways_out));
+    throw InputError(
+        fmt::format("run.dt = {:g} s is too large: the spring limit dt <= {:g} sqrt(m*/k) "
+                    "(run.spring_safety) gives {:.3g} s for "
+                    "two particles of radius {} (k = {:g} N/m). {}",
+                    dt, spring_safety, out.dt_spring, micro(out.radius_spring),
+                    out.stiffness_spring, ways_out));
   }
   out.dt = dt;
   return out;
@@ -135,6 +139,8 @@ StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
   l.dt_spring = j.at("dt_limit_spring").get<double>();
   l.radius_spring = j.at("dt_limit_spring_radius").get<double>();
   l.stiffness_spring = j.at("dt_limit_spring_stiffness").get<double>();
+  // Records written before run.spring_safety existed used its default.
+  l.spring_safety = j.value("dt_limit_spring_safety", kDefaultSpringSafety);
   for (const nlohmann::json& k : j.at("capped_pair_classes")) {
     CappedPairClass c;
     c.radius_i = k.at("radius_i").get<double>();
@@ -156,6 +162,7 @@ nlohmann::json StabilityLimits::to_json() const {
   j["dt_limit_spring"] = dt_spring;
   j["dt_limit_spring_radius"] = radius_spring;
   j["dt_limit_spring_stiffness"] = stiffness_spring;
+  j["dt_limit_spring_safety"] = spring_safety;
   j["capped_pair_classes"] = nlohmann::json::array();
   for (const CappedPairClass& k : capped) {
     j["capped_pair_classes"].push_back(

@@ -9,6 +9,9 @@
 
 namespace agglo {
 
+// SPEC §2's spring limit dt <= 0.1 sqrt(m*/k): 31 steps a contact duration (run.spring_safety).
+inline constexpr double kDefaultSpringSafety = 0.1;
+
 // "capped_per_mode" is last: checkpoints store the mode as its index.
 enum class DampingMode { viscous, ratio, capped, capped_per_mode };
 enum class LiquidMode { uniform, local };
@@ -89,8 +92,10 @@ struct CompressConfig {
 };
 
 struct RunConfig {
-  std::optional<double> dt;       // time step (s), > 0; unset means "auto"
-  double dt_max = 1e-9;           // upper bound of dt = "auto" (s), > 0
+  std::optional<double> dt;  // time step (s), > 0; unset means "auto"
+  double dt_max = 1e-9;      // upper bound of dt = "auto" (s), > 0
+  // c of the spring limit dt <= c sqrt(m*/k) (SPEC §2), in (0, 0.5]: pi/c steps a contact.
+  double spring_safety = kDefaultSpringSafety;
   std::uint64_t seed = 1;         // random seed, >= 0
   int threads = 0;                // OpenMP threads, 0 = all available, >= 0
   int checkpoint_every = 100000;  // steps between checkpoints, 0 = none, >= 0
@@ -106,6 +111,10 @@ struct StudyConfig {
   // Liquid amounts to sweep, each "volume_ratio=X" or "debonding_distance=X" (empty: the
   // configured [liquid] only); every amount shares its (size ratio, sample)'s packing and granule.
   std::vector<std::string> liquid;
+  // Settings to compress the same granules under besides the configuration itself (a
+  // convergence study), each "section.key=value" or several such separated by spaces; only keys
+  // of the compression (no particles, pack, granule, liquid amount, friction or seed).
+  std::vector<std::string> variants;
   bool operator==(const StudyConfig&) const = default;
 };
 
@@ -164,5 +173,17 @@ std::string to_string(MeanRadius mean);
 // "debonding_distance=0.1"), checked as the keys themselves are; throws InputError naming
 // `subject` and what is allowed.
 void apply_liquid_amount(Config& config, const std::string& item, const std::string& subject);
+
+// The overrides of one item of study.variants ("run.spring_safety=0.05",
+// "contact.damping_ratio=0.2 run.spring_safety=0.2"), each split at its first '=' and read as
+// `--set` reads it; throws InputError naming `subject` for a malformed item, an unknown key or a
+// key a variant may not change (see StudyConfig::variants).
+std::vector<std::pair<std::string, std::string>> variant_overrides(const std::string& item,
+                                                                   const std::string& subject);
+void apply_variant(Config& config, const std::string& item, const std::string& subject);
+
+// The value of "section.key" as to_toml writes it (any default included); nullopt for an unknown
+// key or an unset optional one.
+std::optional<std::string> setting_text(const Config& config, const std::string& key);
 
 }  // namespace agglo

@@ -13,8 +13,8 @@
 //    tangential dashpot acts on a contact point whose mobility includes spin: 1/m + R^2/I = 3.5/m
 //    for a sphere, so its rate counts 3.5 times. It counts whatever the friction (at mu = 0 it
 //    carries no force), so that every point of a friction sweep runs at the same step.
-//  - spring: dt <= c sqrt(m*/k) for the lightest pair, c = 0.1 (31 steps a contact duration), with
-//    k = max(k_n, 3.5 k_t) (the tangential mode with spin).
+//  - spring: dt <= c sqrt(m*/k) for the lightest pair, c = run.spring_safety (0.1 by default: 31
+//    steps a contact duration), with k = max(k_n, 3.5 k_t) (the tangential mode with spin).
 // dt = "auto" takes min(dt_max, 0.8 x damping limit, spring limit).
 #include <optional>
 #include <string>
@@ -28,7 +28,6 @@
 namespace agglo {
 
 inline constexpr int kMaxContacts = 12;
-inline constexpr double kSpringSafety = 0.1;
 inline constexpr double kAutoDampingSafety = 0.8;
 
 struct SizeClasses {
@@ -47,14 +46,15 @@ struct CappedPairClass {
 };
 
 struct StabilityLimits {
-  double dt_damping = 0;        // strict bound (s)
-  double radius_damping = 0;    // radius of the particle that sets it (m)
-  int contacts_damping = 0;     // contacts assumed on that particle
-  double dt_spring = 0;         // (s)
-  double radius_spring = 0;     // (m)
-  double stiffness_spring = 0;  // k of the spring limit (N/m)
-  double dt = 0;                // the step taken (s)
-  bool automatic = false;       // dt = "auto"
+  double dt_damping = 0;                        // strict bound (s)
+  double radius_damping = 0;                    // radius of the particle that sets it (m)
+  int contacts_damping = 0;                     // contacts assumed on that particle
+  double dt_spring = 0;                         // (s)
+  double radius_spring = 0;                     // (m)
+  double stiffness_spring = 0;                  // k of the spring limit (N/m)
+  double spring_safety = kDefaultSpringSafety;  // c of the spring limit
+  double dt = 0;                                // the step taken (s)
+  bool automatic = false;                       // dt = "auto"
   std::vector<CappedPairClass> capped;
   nlohmann::json to_json() const;
   // The inverse of to_json() (throws nlohmann::json exceptions on a malformed record).
@@ -62,11 +62,13 @@ struct StabilityLimits {
 };
 
 // The limits alone (dt left 0).
-StabilityLimits stability_limits(const ContactParams& params, const SizeClasses& sizes);
+StabilityLimits stability_limits(const ContactParams& params, const SizeClasses& sizes,
+                                 double spring_safety = kDefaultSpringSafety);
 
 // The limits and the step: `requested` unset means "auto" (never above dt_max). Throws InputError
 // when a requested step is not below both limits.
 StabilityLimits choose_time_step(const ContactParams& params, const SizeClasses& sizes,
-                                 std::optional<double> requested, double dt_max);
+                                 std::optional<double> requested, double dt_max,
+                                 double spring_safety = kDefaultSpringSafety);
 
 }  // namespace agglo
