@@ -174,6 +174,7 @@ int main(int argc, char** argv) {
       io::write_checkpoint(checkpoint_path(out), kKind, test->save());
     };
     std::size_t rows_written = test->series().size();
+    auto series_clock = std::chrono::steady_clock::now();
     std::uint64_t last_steps = sim.steps_done();
     auto rate_clock = std::chrono::steady_clock::now();
     // VTK frames every compress.vtk_every loading steps, at the start of loading and at the end.
@@ -210,9 +211,14 @@ int main(int argc, char** argv) {
       if (done) break;
       if (every_checkpoint > 0 && steps / every_checkpoint != last_steps / every_checkpoint)
         checkpoint();
-      if (test->series().size() != rows_written) {
+      // series.csv is rewritten whole (atomically), so not on every row: with a row every few
+      // steps that alone made a run quadratic in its rows. Every second at most, and at every
+      // checkpoint and at the end.
+      if (test->series().size() != rows_written &&
+          std::chrono::steady_clock::now() - series_clock >= std::chrono::seconds(1)) {
         write_series(out, *test);
         rows_written = test->series().size();
+        series_clock = std::chrono::steady_clock::now();
       }
       if (g_signal != 0) {
         checkpoint();
