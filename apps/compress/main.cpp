@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "agglo/compression.hpp"
+#include "agglo/convergence_checks.hpp"
 #include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
@@ -144,6 +145,9 @@ int main(int argc, char** argv) {
       lock.emplace(out, common.quiet);
     }
     const Config& config = test->config();
+    if (!common.quiet)
+      for (const std::string& w : convergence_warnings(config, test->stability()))
+        fmt::print(stderr, "agglo-compress: warning: {}\n", w);
     int threads = config.run.threads;
     if (common.threads) threads = *common.threads;
     if (threads > 0) omp_set_num_threads(threads);

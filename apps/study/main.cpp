@@ -16,10 +16,12 @@
 
 #include <csignal>
 #include <filesystem>
+#include <set>
 #include <thread>
 
 #include <fmt/format.h>
 
+#include "agglo/convergence_checks.hpp"
 #include "agglo/cost_estimate.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
@@ -152,6 +154,17 @@ int main(int argc, char** argv) {
     if (slurm_task && (slurm || report_only))
       throw InputError("--slurm-task: runs one point; give neither --scheduler nor --report-only");
     const int threads = common.threads ? *common.threads : config.study.threads_per_job;
+    // The base configuration's settings outside what the convergence study showed harmless
+    // (a variant's own show in its run's log), once for every size ratio of the grid.
+    if (!common.quiet && !slurm_task && !report_only) {
+      std::set<std::string> said;
+      for (const double ratio : grid.size_ratios) {
+        Config c = config;
+        c.particles.size_ratio = ratio;
+        for (const std::string& w : convergence_warnings(c, compression_steps(c).limits))
+          if (said.insert(w).second) fmt::print(stderr, "agglo-study: warning: {}\n", w);
+      }
+    }
     if (estimate) {
       fmt::print("{}", estimate_text(grid, config, threads));
       return 0;

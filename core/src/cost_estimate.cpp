@@ -62,9 +62,9 @@ CompressionSteps compression_steps(const Config& config) {
   const double wall_friction = config.compress.wall_friction.value_or(contact.friction);
   const SizeClasses sizes{0.5 * d_max / ratio, 0.5 * d_max, config.particles.density,
                           wall_friction};
-  out.dt =
-      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety)
-          .dt;
+  out.limits =
+      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety);
+  out.dt = out.limits.dt;
   out.relax_steps = std::ceil(config.compress.relax_time / out.dt);
 
   // Strain rate: of the inertial number through sigma_c = gamma_s / <R> (SPEC §4.3), or the

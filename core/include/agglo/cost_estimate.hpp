@@ -23,6 +23,7 @@
 #include <cstdint>
 
 #include "agglo/config.hpp"
+#include "agglo/stability.hpp"
 
 namespace agglo {
 
@@ -32,6 +33,7 @@ double number_mean_diameter(double d_max, double size_ratio);
 double mean_particle_volume(double d_max, double size_ratio);
 
 struct CompressionSteps {
+  StabilityLimits limits;    // the step's limits and the step
   double dt = 0;             // (s)
   double relax_steps = 0;    // at most compress.relax_time / dt
   double loading_steps = 0;  // to compress.strain_max

@@ -1,0 +1,47 @@
+// The warnings for settings outside what docs/convergence.md showed harmless: each names its key,
+// and the paper preset raises none.
+#include <gtest/gtest.h>
+
+#include "agglo/config.hpp"
+#include "agglo/convergence_checks.hpp"
+#include "agglo/cost_estimate.hpp"
+
+namespace agglo {
+namespace {
+
+const std::string kPaper = std::string(AGGLO_SOURCE_DIR) + "/data/presets/paper.toml";
+
+std::vector<std::string> warnings(const std::vector<std::string>& overrides) {
+  const Config c = load_config({kPaper}, overrides);
+  return convergence_warnings(c, compression_steps(c).limits);
+}
+
+bool names(const std::vector<std::string>& w, const std::string& key) {
+  for (const std::string& line : w)
+    if (line.find(key) != std::string::npos) return true;
+  return false;
+}
+
+TEST(ConvergenceWarnings, ThePaperPresetRaisesNone) {
+  for (const char* ratio : {"1", "2", "5"})
+    EXPECT_TRUE(warnings({std::string("particles.size_ratio=") + ratio}).empty()) << ratio;
+}
+
+TEST(ConvergenceWarnings, EachNamesItsKey) {
+  EXPECT_TRUE(warnings({"compress.inertial_number=1e-2"}).empty());
+  EXPECT_TRUE(
+      names(warnings({"compress.inertial_number=2e-2"}), "compress.inertial_number = 0.02"));
+  // A given platen speed sets no inertial number.
+  EXPECT_TRUE(warnings({"compress.inertial_number=2e-2", "compress.platen_speed=0.1"}).empty());
+  EXPECT_TRUE(names(
+      warnings({"run.spring_safety=0.4", "contact.damping_ratio=0.2", "particles.size_ratio=5"}),
+      "run.spring_safety = 0.4"));
+  // Size ratio 1: the damping limit is 1.30e-9 s; 0.8 x of it is 1.04e-9 s.
+  EXPECT_TRUE(warnings({"run.dt=1e-9"}).empty());
+  const auto w = warnings({"run.dt=1.2e-9"});
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("run.dt = 1.2e-09 s is 0.93 x the damping limit"), std::string::npos) << w[0];
+}
+
+}  // namespace
+}  // namespace agglo
