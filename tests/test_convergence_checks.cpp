@@ -28,14 +28,21 @@ TEST(ConvergenceWarnings, ThePaperPresetRaisesNone) {
 }
 
 TEST(ConvergenceWarnings, EachNamesItsKey) {
-  EXPECT_TRUE(warnings({"compress.inertial_number=1e-2"}).empty());
+  EXPECT_TRUE(warnings({"compress.inertial_number=5e-3"}).empty());
   EXPECT_TRUE(
-      names(warnings({"compress.inertial_number=2e-2"}), "compress.inertial_number = 0.02"));
+      names(warnings({"compress.inertial_number=1e-2"}), "compress.inertial_number = 0.01"));
   // A given platen speed sets no inertial number.
-  EXPECT_TRUE(warnings({"compress.inertial_number=2e-2", "compress.platen_speed=0.1"}).empty());
-  EXPECT_TRUE(names(
-      warnings({"run.spring_safety=0.4", "contact.damping_ratio=0.2", "particles.size_ratio=5"}),
-      "run.spring_safety = 0.4"));
+  EXPECT_TRUE(warnings({"compress.inertial_number=1e-2", "compress.platen_speed=0.1"}).empty());
+  EXPECT_TRUE(names(warnings({"run.spring_safety=0.4", "particles.size_ratio=5"}),
+                    "run.spring_safety = 0.4"));
+  // A lowered cap matters where it binds: at size ratio 1 Table 1's gamma is below the cap at
+  // 1, not below the cap at 0.5.
+  EXPECT_TRUE(warnings({"contact.damping_ratio=1.0"}).empty());
+  EXPECT_TRUE(names(warnings({"contact.damping_ratio=0.5"}), "contact.damping_ratio = 0.5"));
+  EXPECT_TRUE(names(warnings({"contact.damping_ratio=0.2", "particles.size_ratio=5"}),
+                    "contact.damping_ratio = 0.2"));
+  EXPECT_TRUE(names(warnings({"contact.damping=capped_per_mode", "particles.size_ratio=5"}),
+                    "contact.damping = \"capped_per_mode\""));
   // Size ratio 1: the damping limit is 1.30e-9 s; 0.8 x of it is 1.04e-9 s.
   EXPECT_TRUE(warnings({"run.dt=1e-9"}).empty());
   const auto w = warnings({"run.dt=1.2e-9"});

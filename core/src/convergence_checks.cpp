@@ -7,17 +7,30 @@ namespace agglo {
 std::vector<std::string> convergence_warnings(const Config& c, const StabilityLimits& limits) {
   std::vector<std::string> out;
   const double I = c.compress.inertial_number;
-  if (!c.compress.platen_speed && I > kFastestMeasuredInertialNumber)
-    out.push_back(
-        fmt::format("compress.inertial_number = {} is faster than any loading measured in "
-                    "docs/convergence.md (at most {}); sigma_p is not shown converged there",
-                    I, kFastestMeasuredInertialNumber));
+  if (!c.compress.platen_speed && I > kFastestConvergedInertialNumber)
+    out.push_back(fmt::format(
+        "compress.inertial_number = {} is faster than {}: at 1e-2 the peak at size ratio 5 was "
+        "the platen's impact (strain 0.007 and 0.026 against 0.11-0.18; sigma_p +2 and +26 %, "
+        "docs/convergence.md)",
+        I, kFastestConvergedInertialNumber));
   if (!limits.automatic && limits.dt > kAutoDampingSafety * limits.dt_damping)
     out.push_back(fmt::format(
         "run.dt = {:g} s is {:.2f} x the damping limit {:.3g} s: stable, but at 0.93 x it moved "
-        "sigma_p by -4 to -5 % on every granule of docs/convergence.md (size ratio 1); "
+        "sigma_p by -4 to -7 % on every granule of docs/convergence.md (size ratio 1); "
         "run.dt = \"auto\" takes at most {} x",
         limits.dt, limits.dt / limits.dt_damping, limits.dt_damping, kAutoDampingSafety));
+  // Only where the cap binds does it change a run (under Table 1's gamma: size ratios above 1,
+  // or a cap below 1).
+  const bool lowered =
+      (c.contact.damping == DampingMode::capped && c.contact.damping_ratio < 1.0) ||
+      c.contact.damping == DampingMode::capped_per_mode;
+  if (lowered && !limits.capped.empty())
+    out.push_back(fmt::format(
+        "contact.damping = \"{}\" with contact.damping_ratio = {} damps less than the paper "
+        "preset (\"capped\" at 1) on the {} pair classes where the cap binds: at size ratio 5 "
+        "that raised sigma_p by +3 to +6 % on average (zeta_cap 0.5 and 0.2, \"capped_per_mode\"), "
+        "beyond the samples' scatter (docs/convergence.md)",
+        to_string(c.contact.damping), c.contact.damping_ratio, limits.capped.size()));
   if (c.run.spring_safety > kLargestMeasuredSpringSafety)
     out.push_back(fmt::format(
         "run.spring_safety = {} is beyond the largest measured in docs/convergence.md ({})",
