@@ -179,24 +179,14 @@ TEST(TimeStep, CappedAutoAtSizeRatioFiveRunsAndStaysBounded) {
   }
 }
 
-// SPEC §2's experiment: the fcc cluster of 2 µm spheres, gamma = 5e-5, frictionless.
-double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
-  ContactParams c = table1();
-  c.friction = 0.0;
-  c.gamma_t = 0.0;  // frictionless: only the normal dashpot acts, as in SPEC's experiment
-  SizeClasses s = sizes(5.0);
-  s.r_max = s.r_min;
-  s.wall_friction = 0.0;
-  const double limit = stability_limits(c, s).dt_damping;
-  ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);  // 500 spheres
-  EXPECT_EQ(p.size(), 500u);
-  const double skin = Simulation::default_skin(p);
-  Simulation sim(std::move(p), c, dt_over_limit * limit, skin);
+// The largest rise of kinetic plus elastic energy over `steps` steps of `sim`, relative to the
+// start; infinite once the blow-up guard stops it or the energy is no longer finite.
+double worst_energy_growth(Simulation& sim, double k_n, std::uint64_t steps) {
   // Kinetic plus elastic energy: the 1 % overlaps store far more than the agitation brings.
   const auto energy = [&] {
     double elastic = 0;
     for (double h : sim.pair_forces().gap)
-      elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
+      elastic += h < 0 ? 0.5 * k_n * h * h : 0.0;
     return kinetic_energy(sim.particles()) + elastic;
   };
   const double e0 = energy();
@@ -212,6 +202,22 @@ double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
     worst = std::max(worst, e / e0);
   }
   return worst;
+}
+
+// SPEC §2's experiment: the fcc cluster of 2 µm spheres, gamma = 5e-5, frictionless.
+double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_t = 0.0;  // frictionless: only the normal dashpot acts, as in SPEC's experiment
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.wall_friction = 0.0;
+  const double limit = stability_limits(c, s).dt_damping;
+  ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);  // 500 spheres
+  EXPECT_EQ(p.size(), 500u);
+  const double skin = Simulation::default_skin(p);
+  Simulation sim(std::move(p), c, dt_over_limit * limit, skin);
+  return worst_energy_growth(sim, c.k_n, steps);
 }
 
 TEST(StabilityCriterion, JustInsideTheLimitTheClusterStaysBounded) {
@@ -242,25 +248,7 @@ double undamped_energy_growth(double spring_safety, std::uint64_t steps) {
   ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);
   const double skin = Simulation::default_skin(p);
   Simulation sim(std::move(p), c, l.dt_spring, skin);
-  const auto energy = [&] {
-    double elastic = 0;
-    for (double h : sim.pair_forces().gap)
-      elastic += h < 0 ? 0.5 * c.k_n * h * h : 0.0;
-    return kinetic_energy(sim.particles()) + elastic;
-  };
-  const double e0 = energy();
-  double worst = 0;
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    try {
-      sim.step();
-    } catch (const DivergenceError&) {
-      return INFINITY;
-    }
-    const double e = energy();
-    if (!std::isfinite(e)) return INFINITY;
-    worst = std::max(worst, e / e0);
-  }
-  return worst;
+  return worst_energy_growth(sim, c.k_n, steps);
 }
 
 TEST(StabilityCriterion, EverySpringSafetyOfTheRangeKeepsTheUndampedClusterBounded) {

@@ -250,7 +250,8 @@ ConvergenceResult write_convergence(const fs::path& out, const Config& config, c
         app::gnuplot_preamble("agglo-study", name, fmt::format("sigma_p/sigma_c against {}", s.key),
                               name + ".dat", 900, 600);
     script += fmt::format(
-        "set xlabel \"{}\" noenhanced\nset ylabel \"σ_p/σ_c (mean ± sd over samples)\"\nset key top "
+        "set xlabel \"{}\" noenhanced\nset ylabel \"σ_p/σ_c (mean ± sd over samples)\"\nset key "
+        "top "
         "left\nset grid\n{}set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\nplot {}\n",
         s.key, lo > 0 && hi / lo >= 10 ? "set logscale x\n" : "", fmt::join(curves, ", \\\n     "));
     write(out / (name + ".dat"), data);

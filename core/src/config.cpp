@@ -418,22 +418,24 @@ Key volume_ratio_key() {
           }};
 }
 
-// study.liquid: each item is checked where it is written, as the key it names would be.
-Key liquid_list_key() {
-  return {"liquid",
-          [](Config& c, const toml::node& n, const Source& s) {
+// A [study] list of strings whose every item is checked where it is written, by `check` on a
+// scratch configuration (study.liquid as the key it names would be, study.variants as `--set`).
+using ItemCheck = void (*)(Config&, const std::string&, const std::string&);
+Key checked_item_list_key(std::string_view name, std::vector<std::string> StudyConfig::*field,
+                          ItemCheck check) {
+  return {name,
+          [=](Config& c, const toml::node& n, const Source& s) {
             const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
             std::vector<std::string> items = read_list<std::string>(n, item_source, read_string);
             for (std::size_t i = 0; i < items.size(); ++i) {
               Config scratch;
-              apply_liquid_amount(
-                  scratch, items[i],
-                  items.size() > 1 ? fmt::format("{}: item {}", s.subject, i + 1) : s.subject);
+              check(scratch, items[i],
+                    items.size() > 1 ? fmt::format("{}: item {}", s.subject, i + 1) : s.subject);
             }
-            c.study.liquid = std::move(items);
+            c.study.*field = std::move(items);
           },
-          [](const Config& c) {
-            return format_list(c.study.liquid, [](const std::string& v) { return quote(v); });
+          [=](const Config& c) {
+            return format_list(c.study.*field, [](const std::string& v) { return quote(v); });
           }};
 }
 
@@ -443,25 +445,6 @@ Key spring_safety_key() {
                      Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "");
   key.omitted_at_default = true;
   return key;
-}
-
-// study.variants: each item is checked where it is written, as `--set` checks its keys.
-Key variant_list_key() {
-  return {"variants",
-          [](Config& c, const toml::node& n, const Source& s) {
-            const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
-            std::vector<std::string> items = read_list<std::string>(n, item_source, read_string);
-            for (std::size_t i = 0; i < items.size(); ++i) {
-              Config scratch;
-              apply_variant(
-                  scratch, items[i],
-                  items.size() > 1 ? fmt::format("{}: item {}", s.subject, i + 1) : s.subject);
-            }
-            c.study.variants = std::move(items);
-          },
-          [](const Config& c) {
-            return format_list(c.study.variants, [](const std::string& v) { return quote(v); });
-          }};
 }
 
 std::vector<Section> make_schema() {
@@ -527,7 +510,8 @@ std::vector<Section> make_schema() {
         integer_key("samples", &C::study, &StudyConfig::samples, 1),
         integer_key("jobs", &C::study, &StudyConfig::jobs, 1),
         integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1),
-        liquid_list_key(), variant_list_key()}},
+        checked_item_list_key("liquid", &StudyConfig::liquid, apply_liquid_amount),
+        checked_item_list_key("variants", &StudyConfig::variants, apply_variant)}},
       {"slurm",
        {string_key("partition", &C::slurm, &SlurmConfig::partition),
         string_key("account", &C::slurm, &SlurmConfig::account),
