@@ -29,13 +29,39 @@ void PairForces::resize(std::size_t pairs) {
 
 namespace {
 
-// The contact arithmetic of pairs [begin, end). A function of its own, with every array a restrict
-// parameter: inside an OpenMP region GCC would reload the arrays through the region's shared data
-// and not vectorise. The loop needs gathers (x[i], x[j]), which x86-64's baseline lacks: an AVX2
-// clone is built beside the baseline one and the loader picks the one the processor runs. Both
-// give the same bits (no FMA contraction: -ffp-contract=off).
-__attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(
-    std::size_t begin, std::size_t end, const int* __restrict first, const int* __restrict second,
+// Pairs a chunk of contact_forces_of_block() takes through its three passes. The values handed
+// from one pass to the next (a dozen buffers of this length on the stack, 12 KB) stay in L1
+// cache.
+constexpr std::size_t kChunkPairs = 128;
+
+// What one pass of a chunk leaves for the next, per pair of the chunk.
+struct ChunkScratch {
+  alignas(64) double vn[kChunkPairs];  // v_n at the contact point (m/s)
+  alignas(64) double vtx[kChunkPairs], vty[kChunkPairs], vtz[kChunkPairs];              // v_t (m/s)
+  alignas(64) double trial_x[kChunkPairs], trial_y[kChunkPairs], trial_z[kChunkPairs];  // f_t*
+  alignas(64) double limit[kChunkPairs];      // the Coulomb threshold mu max(0, f_e + f_d) (N)
+  alignas(64) double magnitude[kChunkPairs];  // |f_t*| (N)
+};
+
+// The contact arithmetic of the `count` pairs from pair `begin` on. A function of its own, with
+// every array a restrict parameter: inside an OpenMP region GCC would reload the arrays through
+// the region's shared data and not vectorise. The loops need gathers (x[i], x[j]), which x86-64's
+// baseline lacks: an AVX2 clone is built beside the baseline one and the loader picks the one the
+// processor runs. Both give the same bits (no FMA contraction: -ffp-contract=off).
+//
+// Three passes over the chunk instead of one loop: the geometry and the contact point's
+// velocity; the normal force, the spring and the trial tangential force; the Coulomb test and the
+// outputs. One loop holds more live values than AVX2's sixteen registers, and GCC's spills
+// to the stack cost more than the whole arithmetic (one loop: 1.69x the time of a dry step,
+// bench/RESULTS.md); each pass's values fit, and what a pass hands on goes through L1. Each value
+// is the same expression as in one loop, so the bits are those of contact_law.hpp's functions.
+//
+// Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
+// the list) select zeros, so the loops vectorise. Each select keeps the bits of the branchy form
+// (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root of a
+// lane that is then thrown away may give inf or NaN, never a trap.
+__attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
+    std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
     const double* __restrict x, const double* __restrict y, const double* __restrict z,
     const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
     const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
@@ -44,34 +70,43 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(
     double* __restrict spring_z, double* __restrict fx, double* __restrict fy,
     double* __restrict fz, double* __restrict nx, double* __restrict ny, double* __restrict nz,
     double* __restrict tx, double* __restrict ty, double* __restrict tz, double* __restrict normal,
-    double* __restrict capillary, double* __restrict gap, std::uint8_t* __restrict sliding,
+    double* __restrict capillary, double* __restrict gap, std::int64_t* __restrict sliding,
     double k_n, double k_t, double friction, double spring_dt) {
-  // Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
-  // the list) select zeros, so the loop vectorises. Each select keeps the bits of the branchy
-  // form (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root
-  // of a lane that is then thrown away may give inf or NaN, never a trap.
-  for (std::size_t q = begin; q < end; ++q) {
+  ChunkScratch s;
+  // Pass 1: n, h and the velocity of j relative to i at the contact point (SPEC §1).
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
     const int i = first[q], j = second[q];
     const double ri = radius[i], rj = radius[j];
     const Vec3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
     const double dist = norm(d);
     const Vec3 n = (1.0 / dist) * d;
-    const double h = dist - ri - rj;
-    const bool touching = h < 0.0;
-
-    // Velocity of j relative to i at the contact point (SPEC §1).
     const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
     const Vec3 vc = Vec3{vx[j] - vx[i], vy[j] - vy[i], vz[j] - vz[i]} - cross(rj * wj + ri * wi, n);
     const double vn = dot(vc, n);
     const Vec3 vt = vc - vn * n;
-
+    nx[q] = n.x;
+    ny[q] = n.y;
+    nz[q] = n.z;
+    gap[q] = dist - ri - rj;
+    s.vn[k] = vn;
+    s.vtx[k] = vt.x;
+    s.vty[k] = vt.y;
+    s.vtz[k] = vt.z;
+  }
+  // Pass 2: f_e + f_d, the spring carried into the tangent plane and advanced
+  // (spring_onto_tangent_plane()), the trial force and the threshold (tangential_force()).
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const Vec3 n{nx[q], ny[q], nz[q]};
+    const double h = gap[q];
+    const bool touching = h < 0.0;
+    const Vec3 vt{s.vtx[k], s.vty[k], s.vtz[k]};
     const double gn = gamma_n[q], gt = gamma_t[q];
     const double fe = pick(touching, -k_n * h, 0.0);
     // Apart this is -gn * 0 = -0, which fe + fd turns into +0 (fe is +0): the bits of 0. The
     // select goes on v_n, not on the product, so the load of gn is not a conditional one.
-    const double fd = -gn * pick(touching, vn, 0.0);
-
-    // spring_onto_tangent_plane() and tangential_force() of contact_law.hpp, as selects.
+    const double fd = -gn * pick(touching, s.vn[k], 0.0);
     const Vec3 old{spring_x[q], spring_y[q], spring_z[q]};
     const Vec3 projected = old - dot(old, n) * n;
     const double projected2 = norm2(projected);
@@ -82,8 +117,28 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(
                       pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
     const Vec3 trial = -(k_t * spring + gt * vt);
     const double pressing = fe + fd;
-    const double limit = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
-    const double magnitude = norm(trial);
+    // The liquid bridge's pull, f_c, is added by capillary_forces_of_block().
+    normal[q] = pressing;
+    // The advanced spring, before the Coulomb test of pass 3 keeps or resets it.
+    spring_x[q] = spring.x;
+    spring_y[q] = spring.y;
+    spring_z[q] = spring.z;
+    s.trial_x[k] = trial.x;
+    s.trial_y[k] = trial.y;
+    s.trial_z[k] = trial.z;
+    s.limit[k] = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
+    s.magnitude[k] = norm(trial);
+  }
+  // Pass 3: the Coulomb test, the spring's reset, the force on j and the torque lever n x f_t.
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const Vec3 n{nx[q], ny[q], nz[q]};
+    const bool touching = gap[q] < 0.0;
+    const double gt = gamma_t[q];
+    const Vec3 vt{s.vtx[k], s.vty[k], s.vtz[k]};
+    const Vec3 spring{spring_x[q], spring_y[q], spring_z[q]};
+    const Vec3 trial{s.trial_x[k], s.trial_y[k], s.trial_z[k]};
+    const double limit = s.limit[k], magnitude = s.magnitude[k];
     const bool slides = !(magnitude <= limit);
     const Vec3 cut = (limit / magnitude) * trial;
     const Vec3 reset = (-1.0 / k_t) * (cut + gt * vt);
@@ -93,24 +148,39 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_block(
     spring_x[q] = pick(touching, pick(slides, reset.x, spring.x), 0.0);
     spring_y[q] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
     spring_z[q] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
-
-    // The liquid bridge's pull, f_c, is added by capillary_forces_of_block().
-    const double fn = fe + fd;
+    const double fn = normal[q];
     const Vec3 f = fn * n + ft;
     const Vec3 nxft = cross(n, ft);
-    nx[q] = n.x;
-    ny[q] = n.y;
-    nz[q] = n.z;
-    gap[q] = h;
     fx[q] = f.x;
     fy[q] = f.y;
     fz[q] = f.z;
     tx[q] = pick(touching, nxft.x, 0.0);
     ty[q] = pick(touching, nxft.y, 0.0);
     tz[q] = pick(touching, nxft.z, 0.0);
-    normal[q] = fn;
     capillary[q] = 0.0;
-    sliding[q] = touching & slides;
+    sliding[k] = touching & slides;
+  }
+}
+
+// The contact forces of pairs [begin, end), kChunkPairs at a time.
+void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
+                             const PairList& pairs, const PairCoefficients& coeff, PairState& state,
+                             const ContactParams& c, double spring_dt, PairForces& out) {
+  // The sliding flags as 64-bit lanes: a byte store in the vector loop would make GCC take 32
+  // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
+  alignas(64) std::int64_t sliding[kChunkPairs];
+  for (std::size_t from = begin; from < end; from += kChunkPairs) {
+    const std::size_t count = std::min(end - from, kChunkPairs);
+    contact_forces_of_chunk(
+        from, count, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
+        p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(),
+        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
+        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        out.normal.data(), out.capillary.data(), out.gap.data(), sliding, c.k_n, c.k_t, c.friction,
+        spring_dt);
+    for (std::size_t k = 0; k < count; ++k)
+      out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
   }
 }
 
@@ -155,14 +225,7 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
 #pragma omp for schedule(static)
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
-    contact_forces_of_block(
-        begin, end, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
-        p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(),
-        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
-        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
-        out.normal.data(), out.capillary.data(), out.gap.data(), out.sliding.data(), c.k_n, c.k_t,
-        c.friction, spring_dt);
+    contact_forces_of_block(begin, end, p, pairs, coeff, state, c, spring_dt, out);
     capillary_forces_of_block(begin, end, coeff, state, c.contact_angle, out);
   }
 }
