@@ -162,6 +162,55 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
   }
 }
 
+// Adds the capillary force of each liquid bond (SPEC §2, eq. 2-4) among the `count` pairs from
+// pair `begin` on to the forces contact_forces_of_chunk() left, at the gaps it found:
+// capillary_force_of_bridge() of contact_law.hpp, term for term. Vector passes around a scalar
+// one: the exponential is std::exp's, called only for the stretched bridges (no vector exp gives
+// its bits), and everything else runs on every pair with selects.
+__attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk(
+    std::size_t begin, std::size_t count, const double* __restrict bond_volume,
+    const double* __restrict bridge_force, const double* __restrict decay_prefactor,
+    const double* __restrict harmonic_radius, const double* __restrict gap,
+    const double* __restrict nx, const double* __restrict ny, const double* __restrict nz,
+    double* __restrict fx, double* __restrict fy, double* __restrict fz, double* __restrict normal,
+    double* __restrict capillary, double contact_angle) {
+  bool any_bond = false;
+  for (std::size_t k = 0; k < count; ++k)
+    any_bond |= bond_volume[begin + k] > 0.0;
+  if (!any_bond) return;                           // dry, or no liquid here
+  alignas(64) double decay[kChunkPairs];           // -h / lambda, then exp of it where it is needed
+  alignas(64) std::int64_t holds[kChunkPairs];     // a stretched bridge within its rupture distance
+  const double shape = 1.0 + 0.5 * contact_angle;  // within_rupture_distance()'s divisor
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const double vb = bond_volume[q], h = gap[q];
+    const double g = h / shape;
+    // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
+    holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
+    decay[k] = -h / (decay_prefactor[q] * std::sqrt(vb / harmonic_radius[q]));
+  }
+  for (std::size_t k = 0; k < count; ++k)
+    if (holds[k]) decay[k] = std::exp(decay[k]);
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const double vb = bond_volume[q], h = gap[q];
+    const double g = h / shape;
+    const bool bonded = vb > 0.0;
+    const bool holding = bonded & (h >= 0.0) & (g * g * g <= vb);  // as holds[k], recomputed
+    // Zero off the bonds, so the sums below are unconditional: selects on the sums would be turned
+    // into stores under a branch, which do not vectorise. Adding +0 keeps every force's bits (a
+    // force of exactly -0 would become +0, which no later sum or product can tell apart).
+    const double fc = pick(
+        bonded, pick(h < 0.0, bridge_force[q], pick(holding, bridge_force[q] * decay[k], 0.0)),
+        0.0);
+    capillary[q] = fc;
+    normal[q] += fc;
+    fx[q] += fc * nx[q];
+    fy[q] += fc * ny[q];
+    fz[q] += fc * nz[q];
+  }
+}
+
 // The contact forces of pairs [begin, end), kChunkPairs at a time.
 void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
                              const PairList& pairs, const PairCoefficients& coeff, PairState& state,
@@ -181,37 +230,11 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
         spring_dt);
     for (std::size_t k = 0; k < count; ++k)
       out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
-  }
-}
-
-// Adds each liquid bond's capillary force (SPEC §2, eq. 2-4) of pairs [begin, end) to the forces
-// contact_forces_of_block() left, at the gaps it found. Scalar: exp has no vector form that
-// gives the bits of the scalar one.
-void capillary_forces_of_block(std::size_t begin, std::size_t end, const PairCoefficients& coeff,
-                               const PairState& state, double contact_angle, PairForces& out) {
-  const double* __restrict bond_volume = state.bond_volume.data();
-  const double* __restrict bridge_force = coeff.bridge_force.data();
-  const double* __restrict decay_prefactor = coeff.decay_prefactor.data();
-  const double* __restrict harmonic_radius = coeff.harmonic_radius.data();
-  const double* __restrict gap = out.gap.data();
-  const double* __restrict nx = out.nx.data();
-  const double* __restrict ny = out.ny.data();
-  const double* __restrict nz = out.nz.data();
-  double* __restrict fx = out.fx.data();
-  double* __restrict fy = out.fy.data();
-  double* __restrict fz = out.fz.data();
-  double* __restrict normal = out.normal.data();
-  double* __restrict capillary = out.capillary.data();
-  for (std::size_t q = begin; q < end; ++q) {
-    const double vb = bond_volume[q];
-    if (!(vb > 0.0)) continue;
-    const BridgeConstants b{bridge_force[q], decay_prefactor[q], harmonic_radius[q]};
-    const double fc = capillary_force_of_bridge(b, gap[q], vb, contact_angle);
-    capillary[q] = fc;
-    normal[q] += fc;
-    fx[q] += fc * nx[q];
-    fy[q] += fc * ny[q];
-    fz[q] += fc * nz[q];
+    capillary_forces_of_chunk(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
+                              coeff.decay_prefactor.data(), coeff.harmonic_radius.data(),
+                              out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+                              out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
+                              out.capillary.data(), c.contact_angle);
   }
 }
 
@@ -226,7 +249,6 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
     contact_forces_of_block(begin, end, p, pairs, coeff, state, c, spring_dt, out);
-    capillary_forces_of_block(begin, end, coeff, state, c.contact_angle, out);
   }
 }
 
