@@ -60,17 +60,17 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const bool everything = !(width < INFINITY) || widening >= 6;
     const double lo = everything ? -INFINITY : centre - width;
     const double hi = everything ? INFINITY : centre + width;
-    // One pass that only counts, branch-free but for the few pairs of the window: a third of
-    // the gaps on each side of a test would make every branch a coin toss.
+    // A branch-free pass that only counts (it vectorises: a third of the gaps on each side of a
+    // test would make every branch a coin toss), then one that collects the few pairs of the
+    // window, whose branch is nearly always not taken.
     std::size_t below = 0, above = 0;
-    window.clear();
     for (std::size_t q = 0; q < m; ++q) {
-      const double g = gap[q];
-      const bool is_below = g<lo, is_above = g> hi;
-      below += is_below;
-      above += is_above;
-      if (!(is_below | is_above)) window.push_back(static_cast<int>(q));
+      below += gap[q] < lo;
+      above += gap[q] > hi;
     }
+    window.clear();
+    for (std::size_t q = 0; q < m; ++q)
+      if (!(gap[q] < lo) && !(gap[q] > hi)) window.push_back(static_cast<int>(q));
     std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
     // for all the pairs below it and fails for the first above it. The rule holds the more
