@@ -57,7 +57,7 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
   r.spring = t.spring;
   r.sliding = t.sliding;
-  // The contact part first, then the bridge's pull along n (capillary_forces_of_block in
+  // The contact part first, then the bridge's pull along n (capillary_forces_of_chunk in
   // forces.cpp).
   const Vec3 contact = (fe + fd) * n + t.force;
   r.normal = fe + fd;
@@ -147,7 +147,10 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   }
   std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, "
             << degenerate << " degenerate springs, " << bonded << " bonds\n";
-  // The scene covers every branch of the law.
+  // The scene covers every branch of the law, and the kernel's blocks (512 pairs) and chunks
+  // (128) whole and cut short: 1944 pairs.
+  EXPECT_GT(pairs.size(), 3u * 512u);
+  EXPECT_NE(pairs.size() % 128u, 0u);
   EXPECT_GT(touching, pairs.size() / 5);
   EXPECT_LT(touching, pairs.size());
   EXPECT_GT(sliding, 10u);

@@ -117,7 +117,7 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
                       pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
     const Vec3 trial = -(k_t * spring + gt * vt);
     const double pressing = fe + fd;
-    // The liquid bridge's pull, f_c, is added by capillary_forces_of_block().
+    // The liquid bridge's pull, f_c, is added by capillary_forces_of_chunk().
     normal[q] = pressing;
     // The advanced spring, before the Coulomb test of pass 3 keeps or resets it.
     spring_x[q] = spring.x;
