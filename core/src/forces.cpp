@@ -200,9 +200,9 @@ __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk
     // Zero off the bonds, so the sums below are unconditional: selects on the sums would be turned
     // into stores under a branch, which do not vectorise. Adding +0 keeps every force's bits (a
     // force of exactly -0 would become +0, which no later sum or product can tell apart).
-    const double fc = pick(
-        bonded, pick(h < 0.0, bridge_force[q], pick(holding, bridge_force[q] * decay[k], 0.0)),
-        0.0);
+    const double fc =
+        pick(bonded, pick(h < 0.0, bridge_force[q], pick(holding, bridge_force[q] * decay[k], 0.0)),
+             0.0);
     capillary[q] = fc;
     normal[q] += fc;
     fx[q] += fc * nx[q];
@@ -333,6 +333,9 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
     const std::size_t count = near.size();
     // Seen from the particle (i), the wall (j) lies along -normal.
     const Vec3 nw = -wall.normal;
+    // Shared out among the team: each candidate is a particle of its own, and the loop's barrier
+    // keeps the walls in order for a particle that touches two (a corner of a box).
+#pragma omp for schedule(static)
     for (std::size_t k = 0; k < count; ++k) {
       const int i = near[k];
       const double r = p.radius[i];
@@ -371,20 +374,24 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
     }
     // The wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle
     // order: the particles off the list hold zeros, which change no sum, so this is the sum over
-    // every particle, bit for bit, for any thread count.
-    Vec3 total, block;
-    std::size_t current = 0;
-    for (std::size_t k = 0; k < count; ++k) {
-      const std::size_t i = static_cast<std::size_t>(near[k]);
-      if (i / kReduceBlock != current) {
-        total += block;
-        block = {};
-        current = i / kReduceBlock;
+    // every particle, bit for bit, for any thread count. One thread; the others wait at the end
+    // of the single, so the total is there for all.
+#pragma omp single
+    {
+      Vec3 total, block;
+      std::size_t current = 0;
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t i = static_cast<std::size_t>(near[k]);
+        if (i / kReduceBlock != current) {
+          total += block;
+          block = {};
+          current = i / kReduceBlock;
+        }
+        block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
       }
-      block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
+      total += block;
+      wall.force = total;
     }
-    total += block;
-    wall.force = total;
   }
 }
 

@@ -44,7 +44,8 @@ void update_wall_candidates(const ParticleStore& particles, const PairList& pair
                             std::vector<WallCandidates>& candidates);
 
 // Adds the wall contacts of the candidates to the particles' forces and torques and sets each
-// wall's total force.
+// wall's total force. Called by every thread of a parallel region (or outside one): a worksharing
+// loop per wall, in wall order.
 void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
                      std::vector<WallContacts>& contacts,
                      const std::vector<WallCandidates>& candidates, const ContactParams& params,
