@@ -327,7 +327,7 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
                      const std::vector<WallCandidates>& candidates, const ContactParams& c,
                      double spring_dt) {
   for (std::size_t w = 0; w < walls.size(); ++w) {
-    PlanarWall& wall = walls[w];
+    const PlanarWall& wall = walls[w];
     WallContacts& wc = contacts[w];
     const std::vector<int>& near = candidates[w].particles;
     const std::size_t count = near.size();
@@ -372,26 +372,28 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       p.ty[i] += torque.y;
       p.tz[i] += torque.z;
     }
-    // The wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle
-    // order: the particles off the list hold zeros, which change no sum, so this is the sum over
-    // every particle, bit for bit, for any thread count. One thread; the others wait at the end
-    // of the single, so the total is there for all.
+  }
+  // Each wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle order:
+  // the particles off a list hold zeros, which change no sum, so this is the sum over every
+  // particle, bit for bit, for any thread count. One thread, after every wall's loop (one barrier
+  // a wall and this one, not two a wall); the others wait at the end of the single.
 #pragma omp single
-    {
-      Vec3 total, block;
-      std::size_t current = 0;
-      for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t i = static_cast<std::size_t>(near[k]);
-        if (i / kReduceBlock != current) {
-          total += block;
-          block = {};
-          current = i / kReduceBlock;
-        }
-        block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const WallContacts& wc = contacts[w];
+    const std::vector<int>& near = candidates[w].particles;
+    Vec3 total, block;
+    std::size_t current = 0;
+    for (const int particle : near) {
+      const std::size_t i = static_cast<std::size_t>(particle);
+      if (i / kReduceBlock != current) {
+        total += block;
+        block = {};
+        current = i / kReduceBlock;
       }
-      total += block;
-      wall.force = total;
+      block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
     }
+    total += block;
+    walls[w].force = total;
   }
 }
 
