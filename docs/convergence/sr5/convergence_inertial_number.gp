@@ -13,5 +13,6 @@ set xlabel "compress.inertial_number" noenhanced
 set ylabel "σ_p/σ_c (mean ± sd over samples)"
 set key top left
 set grid
+set logscale x
 set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05
 plot "convergence_inertial_number.dat" index 0 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 5"
