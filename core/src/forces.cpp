@@ -193,16 +193,14 @@ __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk
     if (holds[k]) decay[k] = std::exp(decay[k]);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t q = begin + k;
-    const double vb = bond_volume[q], h = gap[q];
-    const double g = h / shape;
-    const bool bonded = vb > 0.0;
-    const bool holding = bonded & (h >= 0.0) & (g * g * g <= vb);  // as holds[k], recomputed
+    const double h = gap[q];
+    const bool bonded = bond_volume[q] > 0.0;
     // Zero off the bonds, so the sums below are unconditional: selects on the sums would be turned
     // into stores under a branch, which do not vectorise. Adding +0 keeps every force's bits (a
     // force of exactly -0 would become +0, which no later sum or product can tell apart).
-    const double fc =
-        pick(bonded, pick(h < 0.0, bridge_force[q], pick(holding, bridge_force[q] * decay[k], 0.0)),
-             0.0);
+    const double fc = pick(
+        bonded,
+        pick(h < 0.0, bridge_force[q], pick(holds[k] != 0, bridge_force[q] * decay[k], 0.0)), 0.0);
     capillary[q] = fc;
     normal[q] += fc;
     fx[q] += fc * nx[q];

@@ -62,8 +62,8 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const double hi = everything ? INFINITY : centre + width;
     // A branch-free pass that only counts (it vectorises: a third of the gaps on each side of a
     // test would make every branch a coin toss), then one that collects the few pairs of the
-    // window, whose branch is nearly always not taken.
-    // Integer counts: the same for any thread count.
+    // window, whose branch is nearly always not taken. Integer counts: the same for any thread
+    // count.
     std::size_t below = 0, above = 0;
 #pragma omp parallel for schedule(static) reduction(+ : below, above)
     for (std::size_t q = 0; q < m; ++q) {
