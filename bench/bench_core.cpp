@@ -108,7 +108,7 @@ void BM_LiquidUpdateUniform(benchmark::State& state) {
   const bench::PeakMemory memory;
   Simulation sim = bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::uniform);
   for (auto _ : state)
-    sim.liquid()->after_forces(sim);
+    sim.update_liquid();
   report(state, sim, memory);
 }
 
@@ -117,7 +117,7 @@ void BM_LiquidUpdateLocal(benchmark::State& state) {
   const bench::PeakMemory memory;
   Simulation sim = bench::wet_simulation(particles(state), size_ratio(state), LiquidMode::local);
   for (auto _ : state)
-    sim.liquid()->after_forces(sim);
+    sim.update_liquid();
   report(state, sim, memory);
 }
 

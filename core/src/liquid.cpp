@@ -152,28 +152,33 @@ LiquidBonds::LiquidBonds(LiquidParams params) : params_(params) {
   if (params.update_every < 1) throw InputError("liquid.update_every must be >= 1");
 }
 
-void LiquidBonds::activate(Simulation& sim) {
+RangeRequest LiquidBonds::activate(Simulation& sim) {
+  // Called again after a widening: each setting below is the same on every call, and the update
+  // has changed nothing before it asks.
   free_.assign(sim.particles().size(), 0.0);
   formed_ = broken_ = 0;
   window_width_ = INFINITY;
-  update_uniform(sim);
+  const RangeRequest request = update_uniform(sim);
+  if (request.decide_again) return request;
   formed_ = 0;  // the bonds made at activation are the starting set, not "formed"
   audit(sim);
+  return request;
 }
 
-void LiquidBonds::after_forces(Simulation& sim) {
-  ++updates_;
-  if (updates_ % static_cast<std::uint64_t>(params_.update_every) == 0) {
-    if (params_.mode == LiquidMode::uniform)
-      update_uniform(sim);
-    else
-      update_local(sim);
+RangeRequest LiquidBonds::after_forces(Simulation& sim) {
+  if (!continuing_) {
+    ++updates_;
+    if (updates_ % static_cast<std::uint64_t>(params_.update_every) != 0) return {};
   }
+  const RangeRequest request =
+      params_.mode == LiquidMode::uniform ? update_uniform(sim) : update_local(sim);
+  continuing_ = request.decide_again;
 #ifndef NDEBUG
-  if (audit(sim) > 1e-10)
+  if (!continuing_ && audit(sim) > 1e-10)
     throw RunError(fmt::format("liquid audit failed at step {}: relative error {:.3g}",
                                sim.steps_done(), audit(sim)));
 #endif
+  return request;
 }
 
 void LiquidBonds::keep_as_films(const ParticleStore& particles,
@@ -186,72 +191,63 @@ void LiquidBonds::keep_as_films(const ParticleStore& particles,
   }
 }
 
-bool LiquidBonds::ensure_range(Simulation& sim, double largest_bond) {
-  if (!(largest_bond > 0.0)) return false;
+double LiquidBonds::range_short_of(const Simulation& sim, double largest_bond) const {
+  if (!(largest_bond > 0.0)) return 0.0;
   const double needed = rupture_distance(params_.contact_angle, largest_bond);
-  if (needed <= sim.pairs().range()) return false;
-  sim.set_interaction_range(kRangeMargin * needed);
-  return true;
+  return needed <= sim.pairs().range() ? 0.0 : kRangeMargin * needed;
 }
 
-void LiquidBonds::update_uniform(Simulation& sim) {
-  bool widened = false;
-  for (;;) {
-    const AlignedVector<double>& gap = sim.pair_forces().gap;
-    // The threshold moves little from one step to the next: only the pairs near the last one
-    // are sorted (the window widens by itself when that is not enough). The selection is exact,
-    // so the window changes the speed, never the bonds.
-    const UniformBonds chosen = select_uniform_bonds(
-        gap, params_.total_volume, params_.contact_angle, window_centre_, window_width_, window_);
-    const std::size_t bonds = chosen.count;
-    const double volume =
-        params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
-    // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
-    if (ensure_range(sim, volume)) {
-      widened = true;
-      continue;
-    }
-    // A widening sized on an estimate of N is set again from the exact N, so the range (and with
-    // it every later decision) depends on the state alone, not on when the list was built: a
-    // resumed run widens exactly as the uninterrupted one.
-    const double canonical = kRangeMargin * rupture_distance(params_.contact_angle, volume);
-    if (widened && canonical != sim.pairs().range()) {
-      sim.set_interaction_range(canonical);
-      continue;
-    }
-
-    AlignedVector<double>& v = sim.pair_state().bond_volume;
-    const std::size_t m = v.size();
-    const double last_gap = bonds > 0 ? gap[chosen.last] : -INFINITY;
-    const int last = chosen.last;
-    std::uint64_t formed = 0, broken = 0;
-#pragma omp parallel for schedule(static) reduction(+ : formed, broken)
-    for (std::size_t q = 0; q < m; ++q) {
-      // Within the first N pairs in (gap, index) order.
-      const bool bonded =
-          (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<int>(q) <= last));
-      formed += bonded & (v[q] == 0.0);
-      broken += !bonded & (v[q] > 0.0);
-      v[q] = bonded ? volume : 0.0;
-    }
-    formed_ += formed;
-    broken_ += broken;
-    if (bonds > 0) {
-      window_centre_ = last_gap;
-      window_width_ = 0.02 * rupture_distance(params_.contact_angle, volume);
-    } else {
-      window_width_ = INFINITY;
-    }
-    // With no pair close enough the liquid stays on the particles as films.
-    const double film = bonds == 0 && !free_.empty()
-                            ? params_.total_volume / static_cast<double>(free_.size())
-                            : 0.0;
-    std::fill(free_.begin(), free_.end(), film);
-    return;
+RangeRequest LiquidBonds::update_uniform(Simulation& sim) {
+  const AlignedVector<double>& gap = sim.pair_forces().gap;
+  // The threshold moves little from one step to the next: only the pairs near the last one
+  // are sorted (the window widens by itself when that is not enough). The selection is exact,
+  // so the window changes the speed, never the bonds.
+  const UniformBonds chosen = select_uniform_bonds(gap, params_.total_volume, params_.contact_angle,
+                                                   window_centre_, window_width_, window_);
+  const std::size_t bonds = chosen.count;
+  const double volume = params_.total_volume / static_cast<double>(std::max<std::size_t>(bonds, 1));
+  // Pairs beyond the list's range are not all listed: decide only once h_max is within it.
+  if (const double range = range_short_of(sim, volume); range > 0.0) {
+    widened_ = true;
+    return {range, true};
   }
+  // A widening sized on an estimate of N is set again from the exact N, so the range (and with
+  // it every later decision) depends on the state alone, not on when the list was built: a
+  // resumed run widens exactly as the uninterrupted one.
+  const double canonical = kRangeMargin * rupture_distance(params_.contact_angle, volume);
+  if (widened_ && canonical != sim.pairs().range()) return {canonical, true};
+  widened_ = false;
+
+  AlignedVector<double>& v = sim.pair_state().bond_volume;
+  const std::size_t m = v.size();
+  const double last_gap = bonds > 0 ? gap[chosen.last] : -INFINITY;
+  const int last = chosen.last;
+  std::uint64_t formed = 0, broken = 0;
+#pragma omp parallel for schedule(static) reduction(+ : formed, broken)
+  for (std::size_t q = 0; q < m; ++q) {
+    // Within the first N pairs in (gap, index) order.
+    const bool bonded =
+        (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<int>(q) <= last));
+    formed += bonded & (v[q] == 0.0);
+    broken += !bonded & (v[q] > 0.0);
+    v[q] = bonded ? volume : 0.0;
+  }
+  formed_ += formed;
+  broken_ += broken;
+  if (bonds > 0) {
+    window_centre_ = last_gap;
+    window_width_ = 0.02 * rupture_distance(params_.contact_angle, volume);
+  } else {
+    window_width_ = INFINITY;
+  }
+  // With no pair close enough the liquid stays on the particles as films.
+  const double film =
+      bonds == 0 && !free_.empty() ? params_.total_volume / static_cast<double>(free_.size()) : 0.0;
+  std::fill(free_.begin(), free_.end(), film);
+  return {};
 }
 
-void LiquidBonds::update_local(Simulation& sim) {
+RangeRequest LiquidBonds::update_local(Simulation& sim) {
   const PairList& pairs = sim.pairs();
   const AlignedVector<double>& gap = sim.pair_forces().gap;
   const AlignedVector<double>& radius = sim.particles().radius;
@@ -310,7 +306,8 @@ void LiquidBonds::update_local(Simulation& sim) {
     }
     largest = std::max(largest, v[p]);
   }
-  ensure_range(sim, largest);
+  // The bonds are decided: a widening only makes the next step's list reach the largest h_max.
+  return {range_short_of(sim, largest), false};
 }
 
 double LiquidBonds::liquid_total(const Simulation& sim) const {

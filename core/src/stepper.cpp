@@ -189,7 +189,7 @@ void Simulation::step() {
   // observers read, which must see the half-step velocities the step's forces saw.
   evaluate_forces(state_, wall_contacts_, dt_, !liquid_);
   if (liquid_) {
-    liquid_->after_forces(*this);
+    update_liquid();
 #pragma omp parallel
     half_kick();
   }
@@ -199,8 +199,20 @@ void Simulation::step() {
 
 void Simulation::activate_liquid(const LiquidParams& params) {
   liquid_ = std::make_unique<LiquidBonds>(params);
-  liquid_->activate(*this);
+  run_liquid(&LiquidBonds::activate);
   prime_forces();
+}
+
+void Simulation::update_liquid() {
+  run_liquid(&LiquidBonds::after_forces);
+}
+
+void Simulation::run_liquid(RangeRequest (LiquidBonds::*update)(Simulation&)) {
+  for (;;) {
+    const RangeRequest request = (liquid_.get()->*update)(*this);
+    if (request.range > 0.0) set_interaction_range(request.range);
+    if (!request.decide_again) return;
+  }
 }
 
 double liquid_volume(const ParticleStore& p, double volume_ratio) {

@@ -8,9 +8,10 @@
 // force phase of a step, on the gaps that phase has just computed, and decides the bonds the next
 // force evaluation sees (a lag of one step, O(dt), that saves a second pass over the pairs).
 //
-// The pair list always covers the longest rupture distance a bond can have: after each update the
-// largest h_max in use is compared with the list's range and the range is widened (and the list
-// rebuilt) before any bond could be missed.
+// The pair list always covers the longest rupture distance a bond can have: each update compares
+// the largest h_max in use with the list's range and, where the list falls short, asks the stepper
+// for a wider one (RangeRequest) before any bond could be missed. The liquid never rebuilds the
+// list itself: it reads the scene and writes the bond volumes, and the stepper owns the list.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -81,14 +82,24 @@ struct PendularCheck {
 };
 PendularCheck pendular_check(const Simulation& sim);
 
+// What a liquid update asks of the stepper: a pair list reaching `range` (m; 0: the list as it
+// is), and, when `decide_again`, the same update called once more on the widened list before the
+// step goes on (the bonds are then decided on a list that holds every pair they may take).
+struct RangeRequest {
+  double range = 0;
+  bool decide_again = false;
+};
+
 class LiquidBonds {
  public:
   explicit LiquidBonds(LiquidParams params);
 
   // Distributes V_L over the pairs by the uniform rule (both modes start so), no free liquid.
-  void activate(Simulation& sim);
-  // Called by the stepper after each force phase.
-  void after_forces(Simulation& sim);
+  // Called by the stepper until it asks for nothing more (Simulation::activate_liquid).
+  RangeRequest activate(Simulation& sim);
+  // Called by the stepper after each force phase, and again as long as it asks to decide again
+  // (Simulation::update_liquid).
+  RangeRequest after_forces(Simulation& sim);
   // Liquid of bonds a rebuild could not carry (never while the range covers every h_max): put on
   // the two particles as films, in the ratio of their radii, so none is lost.
   void keep_as_films(const ParticleStore& particles,
@@ -107,11 +118,11 @@ class LiquidBonds {
   double longest_rupture_distance(const Simulation& sim) const;
 
  private:
-  void update_uniform(Simulation& sim);
-  void update_local(Simulation& sim);
-  // Widens the pair list's range to cover h_max of volume `largest_bond` if it does not yet;
-  // returns true when it had to (the caller then decides again on the new list).
-  bool ensure_range(Simulation& sim, double largest_bond);
+  RangeRequest update_uniform(Simulation& sim);
+  RangeRequest update_local(Simulation& sim);
+  // The range the pair list must reach to cover h_max of volume `largest_bond` (m), or 0 when it
+  // does already.
+  double range_short_of(const Simulation& sim, double largest_bond) const;
 
   LiquidParams params_;
   AlignedVector<double> free_;  // free liquid held on each particle (m^3)
@@ -122,6 +133,10 @@ class LiquidBonds {
   std::uint64_t formed_ = 0, broken_ = 0;
   double max_audit_error_ = 0;
   std::uint64_t updates_ = 0;
+  // Within one update that asked to decide again: it has widened the list (the uniform rule then
+  // sets the range from its exact N), and it is not a new update. Both false between steps, so
+  // checkpoints need neither.
+  bool widened_ = false, continuing_ = false;
   friend struct SimulationCodec;
 };
 

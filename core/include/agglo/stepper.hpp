@@ -62,6 +62,9 @@ class Simulation {
   // granule is in place.
   void activate_liquid(const LiquidParams& params);
   LiquidBonds* liquid() { return liquid_.get(); }
+  // The liquid update of a step (the stepper runs it after each force phase), with the widenings
+  // of the pair list it asks for. Requires active liquid.
+  void update_liquid();
   const LiquidBonds* liquid() const { return liquid_.get(); }
 
   void step();
@@ -106,6 +109,9 @@ class Simulation {
   bool kick_and_drift();
   [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
+  // Runs a liquid update (activation or a step's) and grants the pair-list ranges it asks for,
+  // calling it again while it asks to decide again.
+  void run_liquid(RangeRequest (LiquidBonds::*update)(Simulation&));
   // The particles' and walls' forces with the given springs and wall contact state, then (if
   // then_kick) the second half kick.
   void evaluate_forces(PairState& state, std::vector<WallContacts>& wall_state, double spring_dt,
