@@ -2,19 +2,16 @@
 
 namespace agglo {
 
-ContactParams ContactParams::from(const Config& c) {
-  ContactParams p;
-  p.k_n = c.contact.k_n;
-  p.k_t = c.contact.k_t;
-  p.gamma_n = c.contact.gamma_n;
-  p.gamma_t = c.contact.gamma_t;
-  p.friction = c.contact.friction;
-  p.damping = c.contact.damping;
-  p.damping_ratio = c.contact.damping_ratio;
-  p.kappa = c.capillary.kappa_value();
-  p.contact_angle = c.capillary.contact_angle;
-  p.lambda_prefactor = c.capillary.lambda_prefactor;
-  return p;
-}
+ContactParams::ContactParams(const Config& c)
+    : k_n(c.contact.k_n),
+      k_t(c.contact.k_t),
+      gamma_n(c.contact.gamma_n),
+      gamma_t(c.contact.gamma_t),
+      friction(c.contact.friction),
+      damping(c.contact.damping),
+      damping_ratio(c.contact.damping_ratio),
+      kappa(c.capillary.kappa_value()),
+      contact_angle(c.capillary.contact_angle),
+      lambda_prefactor(c.capillary.lambda_prefactor) {}
 
 }  // namespace agglo

@@ -5,16 +5,20 @@
 namespace agglo {
 
 struct ContactParams {
-  double k_n = 1000.0, k_t = 800.0;       // (N/m)
-  double gamma_n = 5e-5, gamma_t = 5e-5;  // (N s/m)
-  double friction = 0.0;                  // particle-particle mu
-  DampingMode damping = DampingMode::viscous;
-  double damping_ratio = 1.0;     // zeta ("ratio") or zeta_cap ("capped")
-  double kappa = 0.45;            // capillary prefactor (N/m)
-  double contact_angle = 0.0;     // (rad)
-  double lambda_prefactor = 0.9;  // c_lambda
+  // The configuration's defaults (config.hpp: the one place a default is written), so a
+  // ContactParams made in code and a run with an empty configuration agree.
+  ContactParams() : ContactParams(Config{}) {}
+  explicit ContactParams(const Config& config);
+  static ContactParams from(const Config& config) { return ContactParams(config); }
 
-  static ContactParams from(const Config& config);
+  double k_n, k_t;          // (N/m)
+  double gamma_n, gamma_t;  // (N s/m)
+  double friction;          // particle-particle mu
+  DampingMode damping;
+  double damping_ratio;     // zeta ("ratio") or zeta_cap ("capped")
+  double kappa;             // capillary prefactor (N/m)
+  double contact_angle;     // (rad)
+  double lambda_prefactor;  // c_lambda
 };
 
 }  // namespace agglo
