@@ -186,26 +186,35 @@ TEST(PeakDetection, SmoothingIsACentredAverage) {
   EXPECT_DOUBLE_EQ(s[4], 0.0);
 }
 
+// Under each bridge law: the law travels in the checkpoint (a resumed run under the paper's law
+// would part from the Willett run at once).
 TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
-  Config c = small_config();
-  c.compress.platen_speed = 0.05;
-  c.compress.strain_max = 0.01;
-  CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
-  CompressionTest first(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
-  first.advance(3333);  // relaxing: returns when loading begins
-  first.advance(1333);  // mid-loading, between two rows
-  ASSERT_EQ(first.phase(), CompressionTest::Phase::load);
-  auto resumed = CompressionTest::load(first.save(), "memory");
-  run_to_end(whole);
-  run_to_end(*resumed);
-  ASSERT_EQ(whole.series().size(), resumed->series().size());
-  for (std::size_t k = 0; k < whole.series().size(); ++k)
-    ASSERT_EQ(series_line(whole.series()[k]), series_line(resumed->series()[k])) << k;
-  const ParticleStore& a = whole.simulation().particles();
-  const ParticleStore& b = resumed->simulation().particles();
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.vz.data(), b.vz.data(), a.vz.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.wx.data(), b.wx.data(), a.wx.size() * sizeof(double)), 0);
+  std::vector<std::string> last_rows;
+  for (const std::string law : {"richefeu", "willett"}) {
+    SCOPED_TRACE(law);
+    Config c = small_config();
+    c.capillary.law = law;
+    c.compress.platen_speed = 0.05;
+    c.compress.strain_max = 0.01;
+    CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
+    CompressionTest first(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
+    first.advance(3333);  // relaxing: returns when loading begins
+    first.advance(1333);  // mid-loading, between two rows
+    ASSERT_EQ(first.phase(), CompressionTest::Phase::load);
+    auto resumed = CompressionTest::load(first.save(), "memory");
+    run_to_end(whole);
+    run_to_end(*resumed);
+    ASSERT_EQ(whole.series().size(), resumed->series().size());
+    for (std::size_t k = 0; k < whole.series().size(); ++k)
+      ASSERT_EQ(series_line(whole.series()[k]), series_line(resumed->series()[k])) << k;
+    const ParticleStore& a = whole.simulation().particles();
+    const ParticleStore& b = resumed->simulation().particles();
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a.vz.data(), b.vz.data(), a.vz.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a.wx.data(), b.wx.data(), a.wx.size() * sizeof(double)), 0);
+    last_rows.push_back(series_line(whole.series().back()));
+  }
+  EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
 }
 
 class DamagedCheckpoint : public ::testing::Test {

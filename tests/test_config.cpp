@@ -325,6 +325,22 @@ TEST(ConfigErrors, BadDampingMode) {
             std::string::npos);
 }
 
+TEST(ConfigErrors, BadBridgeLaw) {
+  const std::string msg = parse_error("[capillary]\nlaw = \"laplace\"\n");
+  EXPECT_NE(msg.find("config.toml:2: capillary.law = \"laplace\": must be one of \"richefeu\", "
+                     "\"willett\""),
+            std::string::npos)
+      << msg;
+  EXPECT_EQ(load_config({}, {"capillary.law=willett"}).capillary.law, "willett");
+  // Left out of the resolved configuration at its default (records written before it existed
+  // still match), written when set.
+  EXPECT_EQ(to_toml(Config{}).find("law ="), std::string::npos);
+  Config willett;
+  willett.capillary.law = "willett";
+  EXPECT_NE(to_toml(willett).find("law = \"willett\""), std::string::npos);
+  EXPECT_EQ(parse_config(to_toml(willett), "resolved"), willett);
+}
+
 TEST(ConfigErrors, BadDtString) {
   const std::string msg = parse_error("[run]\ndt = \"fast\"\n");
   EXPECT_NE(msg.find("config.toml:2: run.dt = \"fast\": expected a number > 0 (s) or \"auto\""),

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/particles.hpp"
 
 namespace agglo {
@@ -121,6 +124,74 @@ TEST(ContactLaw, CapillaryForceInContactIsKappaRgOfSpecTable) {
         Row{2e-6, 2e-6, 4.5e-7}, Row{10e-6, 2e-6, 1.01e-6}}) {
     const double rg = std::sqrt(0.5 * row.d_i * 0.5 * row.d_j);
     EXPECT_NEAR(-capillary_force(0.45, rg, -1e-9, 1e-7, 1e-6), row.kappa_rg, 0.006 * row.kappa_rg);
+  }
+}
+
+// Willett et al. (2000), SPEC §2 "Other laws": f_c = -2 pi gamma_s cos(theta) R_h / (1 + 1.05 S +
+// 2.5 S^2), S = h sqrt(R_h / V_b), for the pairs of kCases (gamma_s = 0.072 N/m, V_b =
+// kBondVolume), against 30-digit values (mpmath): in contact, at h_max / 4 and at h_max.
+TEST(ContactLaw, WillettBridgeMatchesItsClosedForm) {
+  struct Row {
+    double r_j, theta, in_contact, at_quarter, at_h_max;
+  };
+  const Row rows[] = {
+      {5e-6, 0.0, -2.2619467105846511e-6, -1.1206405042669544e-6, -1.971218669289635e-7},
+      {5e-6, 0.3, -2.1609202290791539e-6, -9.5479777540167577e-7, -1.4884064865136854e-7},
+      {2.5e-6, 0.0, -1.5079644737231008e-6, -8.608918583560297e-7, -1.8225508652089311e-7},
+      {2.5e-6, 0.3, -1.4406134860527692e-6, -7.4809122296990129e-7, -1.3923661814473851e-7},
+      {1e-6, 0.0, -7.5398223686155038e-7, -5.171940370669616e-7, -1.5185854926564514e-7},
+      {1e-6, 0.3, -7.2030674302638462e-7, -4.6257150748735428e-7, -1.1904843001704491e-7},
+  };
+  for (const Row& row : rows) {
+    SCOPED_TRACE(::testing::Message() << "R_j " << row.r_j << " theta " << row.theta);
+    ContactParams c;
+    c.surface_tension = 0.072;
+    c.contact_angle = row.theta;
+    c.kappa = 99.0;  // not Willett's: must not be read
+    c.lambda_prefactor = 99.0;
+    const BridgeConstants b = WillettBridge::constants(c, kRi, row.r_j);
+    const auto force = [&](double h) {
+      return bridge_force<WillettBridge>(b, h, kBondVolume, row.theta);
+    };
+    const double h_max = rupture_distance(row.theta, kBondVolume);
+    EXPECT_TRUE(near_rel(force(-1e-9), row.in_contact, 1e-14));
+    EXPECT_TRUE(near_rel(force(0.0), row.in_contact, 1e-14)) << "continuous at contact";
+    EXPECT_TRUE(near_rel(force(0.25 * h_max), row.at_quarter, 1e-13));
+    EXPECT_TRUE(near_rel(force(h_max), row.at_h_max, 1e-12));
+    // Lian et al.'s rupture distance, eq. 3's: nothing beyond it.
+    EXPECT_EQ(force(1.001 * h_max), 0.0);
+    // Monotone between: the pull weakens as the bridge stretches.
+    double last = force(0.0);
+    for (double f = 0.05; f <= 1.0; f += 0.05) {
+      const double now = force(f * h_max);
+      EXPECT_GT(now, last) << "h/h_max " << f;
+      last = now;
+    }
+  }
+}
+
+TEST(ContactLaw, BridgeLawsAreListedByName) {
+  EXPECT_EQ(bridge_law_names(), (std::vector<std::string>{"richefeu", "willett"}));
+  EXPECT_EQ(bridge_law_index("willett"), 1u);
+  EXPECT_EQ(bridge_law_index("hertz"), kBridgeLawCount);
+  // The paper's law is the default, for a run and for ContactParams made in code.
+  EXPECT_EQ(ContactParams().bridge_law, bridge_law_index("richefeu"));
+  // Richefeu through the law list gives eq. 2 of the functions above, bit for bit.
+  ContactParams c;
+  c.kappa = kKappa;
+  c.lambda_prefactor = 0.9;
+  for (const BridgeCase& k : kCases) {
+    const double h_max = rupture_distance(k.theta, kBondVolume);
+    const double lambda = decay_length(0.9, kRi, k.r_j, kBondVolume);
+    for (double f : {-0.1, 0.0, 0.3, 1.0, 1.01}) {
+      double via_list = 1.0;
+      with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
+        via_list =
+            bridge_force<Law>(Law::constants(c, kRi, k.r_j), f * h_max, kBondVolume, k.theta);
+      });
+      EXPECT_EQ(via_list, capillary_force(kKappa, std::sqrt(kRi * k.r_j), f * h_max, lambda, h_max))
+          << "R_j " << k.r_j << " h/h_max " << f;
+    }
   }
 }
 

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/liquid.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/stepper.hpp"
@@ -373,8 +374,12 @@ TEST(CapillaryOfBond, AgreesWithEquations2To4WrittenOut) {
         const double expected = h < 0        ? -kappa * std::sqrt(ri * rj)
                                 : h <= h_max ? -kappa * std::sqrt(ri * rj) * std::exp(-h / lambda)
                                              : 0.0;
-        EXPECT_NEAR(capillary_force_of_bond(kappa, ri, rj, h, v, theta, c), expected,
-                    1e-13 * kappa * ri)
+        ContactParams params;
+        params.kappa = kappa;
+        params.lambda_prefactor = c;
+        const double force =
+            bridge_force<RichefeuBridge>(RichefeuBridge::constants(params, ri, rj), h, v, theta);
+        EXPECT_NEAR(force, expected, 1e-13 * kappa * ri)
             << "theta " << theta << " rj " << rj << " h/h_max " << f;
       }
     }

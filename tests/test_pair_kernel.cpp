@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <string>
 
 #include "agglo/contact_law.hpp"
 #include "agglo/forces.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/random.hpp"
 #include "scenes.hpp"
@@ -36,9 +38,11 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const double h = dist - ri - rj;
   r.n = n;
   r.gap = h;
-  const double fc = bond_volume > 0.0 ? capillary_force_of_bond(c.kappa, ri, rj, h, bond_volume,
-                                                                c.contact_angle, c.lambda_prefactor)
-                                      : 0.0;
+  double fc = 0.0;
+  if (bond_volume > 0.0)
+    with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
+      fc = bridge_force<Law>(Law::constants(c, ri, rj), h, bond_volume, c.contact_angle);
+    });
   r.capillary = fc;
   if (!(h < 0.0)) {
     r.normal = 0.0 + fc;
@@ -70,16 +74,20 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   return r;
 }
 
-class PairKernel : public ::testing::TestWithParam<bool> {};
+// Dry, or wet under the bridge law of this name.
+class PairKernel : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
-  const bool wet = GetParam();
+  const bool wet = GetParam() != "dry";
   // Polydisperse, overlapping, spinning: about half the listed pairs touch.
   ParticleStore p = test::jittered_cluster(9, 4.6e-6, 5e-6, 0.05, 0.3, 11);
   ContactParams c;
   c.friction = 0.4;
   c.damping = DampingMode::capped;
   c.damping_ratio = 0.7;
+  c.contact_angle = 0.2;
+  if (wet) c.bridge_law = bridge_law_index(GetParam());
+  ASSERT_LT(c.bridge_law, kBridgeLawCount);
   PairList pairs;
   pairs.build(p, 1e-6, 0.2 * p.min_radius());
   PairCoefficients coefficients;
@@ -87,7 +95,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   PairState state;
   state.reset(pairs.size());
   Random rng(5);
-  std::size_t touching = 0, sliding = 0, degenerate = 0, bonded = 0;
+  std::size_t touching = 0, sliding = 0, degenerate = 0, bonded = 0, stretched = 0, ruptured = 0;
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     const double kind = rng.uniform();
     const Vec3 n = p.position(pairs.second[q]) - p.position(pairs.first[q]);
@@ -106,7 +114,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
       state.spring_z[q] = size * rng.uniform(-1, 1);
     }
     if (wet && rng.uniform() < 0.7) {
-      state.bond_volume[q] = 1e-19 * (0.5 + rng.uniform());
+      // h_max from 0.5 µm down to 0.05 µm: bridges that hold and bridges past their rupture.
+      state.bond_volume[q] = 1e-19 * std::pow(10.0, -3.0 * rng.uniform());
       ++bonded;
     }
   }
@@ -122,6 +131,9 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
                                   before.bond_volume[q], dt);
     const bool contact = r.gap < 0.0;
     touching += contact;
+    const bool bond = before.bond_volume[q] > 0.0;
+    stretched += bond && !contact && r.capillary < 0.0;
+    ruptured += bond && !contact && r.capillary == 0.0;
     sliding += r.sliding;
     SCOPED_TRACE(::testing::Message() << "pair " << q << (contact ? " in contact" : " apart"));
     EXPECT_EQ(out.gap[q], r.gap);
@@ -146,7 +158,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     if (::testing::Test::HasFailure()) break;
   }
   std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, "
-            << degenerate << " degenerate springs, " << bonded << " bonds\n";
+            << degenerate << " degenerate springs, " << bonded << " bonds (" << stretched
+            << " stretched, " << ruptured << " beyond rupture)\n";
   // The scene covers every branch of the law, and the kernel's blocks (512 pairs) and chunks
   // (128) whole and cut short: 1944 pairs.
   EXPECT_GT(pairs.size(), 3u * 512u);
@@ -158,11 +171,13 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   EXPECT_GT(degenerate, 10u);
   if (wet) {
     EXPECT_GT(bonded, pairs.size() / 2);
+    EXPECT_GT(stretched, 50u) << "bridges stretched within their rupture distance";
+    EXPECT_GT(ruptured, 50u) << "bonds beyond their rupture distance";
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "wet" : "dry"; });
+INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel, ::testing::Values("dry", "richefeu", "willett"),
+                         [](const auto& info) { return info.param; });
 
 }  // namespace
 }  // namespace agglo

@@ -20,6 +20,7 @@
 #include <string_view>
 
 #include "agglo/errors.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 
 namespace agglo {
 namespace {
@@ -447,6 +448,25 @@ Key spring_safety_key() {
   return key;
 }
 
+// capillary.law: one of the bridge laws' names (laws/bridge_laws.hpp). Added after studies were
+// run, so left out of to_toml at its default.
+Key bridge_law_key() {
+  Key key{"law",
+          [](Config& c, const toml::node& n, const Source& s) {
+            const std::string name = read_string(n, s);
+            if (bridge_law_index(name) == kBridgeLawCount) {
+              std::string allowed;
+              for (const std::string& law : bridge_law_names())
+                allowed += (allowed.empty() ? "" : ", ") + quote(law);
+              fail(s, fmt::format("must be one of {}", allowed));
+            }
+            c.capillary.law = name;
+          },
+          [](const Config& c) -> std::optional<std::string> { return quote(c.capillary.law); }};
+  key.omitted_at_default = true;
+  return key;
+}
+
 std::vector<Section> make_schema() {
   using C = Config;
   constexpr double half_pi = std::numbers::pi / 2;
@@ -464,7 +484,8 @@ std::vector<Section> make_schema() {
         choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
         real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, "")}},
       {"capillary",
-       {optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
+       {bridge_law_key(),
+        optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
                           false),
         real_key("surface_tension", &C::capillary, &CapillaryConfig::surface_tension, non_negative,
                  "N/m"),

@@ -1,5 +1,8 @@
 #include "agglo/contact_params.hpp"
 
+#include "agglo/errors.hpp"
+#include "agglo/laws/bridge_laws.hpp"
+
 namespace agglo {
 
 ContactParams::ContactParams(const Config& c)
@@ -10,8 +13,14 @@ ContactParams::ContactParams(const Config& c)
       friction(c.contact.friction),
       damping(c.contact.damping),
       damping_ratio(c.contact.damping_ratio),
+      bridge_law(bridge_law_index(c.capillary.law)),
       kappa(c.capillary.kappa_value()),
+      surface_tension(c.capillary.surface_tension),
       contact_angle(c.capillary.contact_angle),
-      lambda_prefactor(c.capillary.lambda_prefactor) {}
+      lambda_prefactor(c.capillary.lambda_prefactor) {
+  // load_config refuses an unknown law; a Config built in code may still hold one.
+  if (bridge_law == kBridgeLawCount)
+    throw InputError("capillary.law: no bridge law \"" + c.capillary.law + "\"");
+}
 
 }  // namespace agglo

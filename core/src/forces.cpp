@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/reduce.hpp"
 
@@ -162,23 +163,24 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
   }
 }
 
-// Adds the capillary force of each liquid bond (SPEC §2, eq. 2-4) among the `count` pairs from
-// pair `begin` on to the forces contact_forces_of_chunk() left, at the gaps it found:
-// capillary_force_of_bridge() of contact_law.hpp, term for term. Vector passes around a scalar
-// one: the exponential is std::exp's, called only for the stretched bridges (no vector exp gives
-// its bits), and everything else runs on every pair with selects.
+// Adds the capillary force of each liquid bond among the `count` pairs from pair `begin` on to
+// the forces contact_forces_of_chunk() left, at the gaps it found, under the bridge law `Law`
+// (laws/bridge.hpp): bridge_force<Law>() term for term. Vector passes around the law's decay:
+// where it does not vectorise (std::exp: no vector exp gives its bits) it is called only for the
+// stretched bridges, and everything else runs on every pair with selects.
+template <class Law>
 __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk(
     std::size_t begin, std::size_t count, const double* __restrict bond_volume,
-    const double* __restrict bridge_force, const double* __restrict decay_prefactor,
-    const double* __restrict harmonic_radius, const double* __restrict gap,
-    const double* __restrict nx, const double* __restrict ny, const double* __restrict nz,
-    double* __restrict fx, double* __restrict fy, double* __restrict fz, double* __restrict normal,
+    const double* __restrict bridge_force, const double* __restrict shape_a,
+    const double* __restrict shape_b, const double* __restrict gap, const double* __restrict nx,
+    const double* __restrict ny, const double* __restrict nz, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz, double* __restrict normal,
     double* __restrict capillary, double contact_angle) {
   bool any_bond = false;
   for (std::size_t k = 0; k < count; ++k)
     any_bond |= bond_volume[begin + k] > 0.0;
   if (!any_bond) return;                           // dry, or no liquid here
-  alignas(64) double decay[kChunkPairs];           // -h / lambda, then exp of it where it is needed
+  alignas(64) double decay[kChunkPairs];           // the law's decay argument, then its decay
   alignas(64) std::int64_t holds[kChunkPairs];     // a stretched bridge within its rupture distance
   const double shape = 1.0 + 0.5 * contact_angle;  // within_rupture_distance()'s divisor
   for (std::size_t k = 0; k < count; ++k) {
@@ -187,10 +189,15 @@ __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk
     const double g = h / shape;
     // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
     holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
-    decay[k] = -h / (decay_prefactor[q] * std::sqrt(vb / harmonic_radius[q]));
+    decay[k] = Law::decay_argument(h, vb, shape_a[q], shape_b[q]);
   }
-  for (std::size_t k = 0; k < count; ++k)
-    if (holds[k]) decay[k] = std::exp(decay[k]);
+  if constexpr (Law::scalar_decay) {
+    for (std::size_t k = 0; k < count; ++k)
+      if (holds[k]) decay[k] = Law::decay(decay[k]);
+  } else {
+    for (std::size_t k = 0; k < count; ++k)
+      decay[k] = Law::decay(decay[k]);
+  }
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t q = begin + k;
     const double h = gap[q];
@@ -209,7 +216,8 @@ __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk
   }
 }
 
-// The contact forces of pairs [begin, end), kChunkPairs at a time.
+// The contact forces of pairs [begin, end), kChunkPairs at a time, under the bridge law `Law`.
+template <class Law>
 void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
                              const PairList& pairs, const PairCoefficients& coeff, PairState& state,
                              const ContactParams& c, double spring_dt, PairForces& out) {
@@ -228,11 +236,11 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
         spring_dt);
     for (std::size_t k = 0; k < count; ++k)
       out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
-    capillary_forces_of_chunk(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
-                              coeff.decay_prefactor.data(), coeff.harmonic_radius.data(),
-                              out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
-                              out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
-                              out.capillary.data(), c.contact_angle);
+    capillary_forces_of_chunk<Law>(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
+                                   coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(),
+                                   out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+                                   out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
+                                   out.capillary.data(), c.contact_angle);
   }
 }
 
@@ -243,11 +251,14 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
                          double spring_dt, PairForces& out) {
   const std::size_t np = pairs.size();
   const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
+  // The bridge law chosen once, outside the loop; each thread of the team chooses the same.
+  with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
 #pragma omp for schedule(static)
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
-    contact_forces_of_block(begin, end, p, pairs, coeff, state, c, spring_dt, out);
-  }
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
+      contact_forces_of_block<Law>(begin, end, p, pairs, coeff, state, c, spring_dt, out);
+    }
+  });
 }
 
 void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 
 namespace agglo {
 
@@ -11,22 +12,23 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
                               const ContactParams& c) {
   const std::size_t np = pairs.size();
   if (list_build_ == pairs.builds() && gamma_n.size() == np) return;
-  for (auto* v : {&gamma_n, &gamma_t, &bridge_force, &decay_prefactor, &harmonic_radius})
+  for (auto* v : {&gamma_n, &gamma_t, &bridge_force, &bridge_shape_a, &bridge_shape_b})
     v->resize(np);
   const int* __restrict first = pairs.first.data();
   const int* __restrict second = pairs.second.data();
+  with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
 #pragma omp parallel for schedule(static)
-  for (std::size_t q = 0; q < np; ++q) {
-    const int i = first[q], j = second[q];
-    const double ri = p.radius[i], rj = p.radius[j];
-    const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-    gamma_n[q] = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-    gamma_t[q] = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
-    const BridgeConstants b = bridge_constants(c.kappa, c.lambda_prefactor, ri, rj);
-    bridge_force[q] = b.contact_force;
-    decay_prefactor[q] = b.decay_prefactor;
-    harmonic_radius[q] = b.harmonic_radius;
-  }
+    for (std::size_t q = 0; q < np; ++q) {
+      const int i = first[q], j = second[q];
+      const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+      gamma_n[q] = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
+      gamma_t[q] = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
+      const BridgeConstants b = Law::constants(c, p.radius[i], p.radius[j]);
+      bridge_force[q] = b.contact_force;
+      bridge_shape_a[q] = b.shape_a;
+      bridge_shape_b[q] = b.shape_b;
+    }
+  });
   list_build_ = pairs.builds();
 }
 

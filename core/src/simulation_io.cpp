@@ -9,13 +9,16 @@
 #include <limits>
 
 #include "agglo/io/binary.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/stepper.hpp"
 
 namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d32;  // "ASM2"
+constexpr std::uint32_t kStateTag = 0x41534d33;  // "ASM3"
+// Before the bridge law and gamma_s were saved; read as the paper's law (the only one then).
+constexpr std::uint32_t kStateTagRichefeuOnly = 0x41534d32;  // "ASM2"
 
 template <class F>
 void each_field(ParticleStore& p, F f) {
@@ -43,8 +46,10 @@ void put_params(io::BinaryWriter& w, const ContactParams& c) {
                    c.contact_angle, c.lambda_prefactor})
     w.put(v);
   w.put(static_cast<std::uint8_t>(c.damping));
+  w.put(static_cast<std::uint8_t>(c.bridge_law));
+  w.put(c.surface_tension);
 }
-ContactParams get_params(io::BinaryReader& r) {
+ContactParams get_params(io::BinaryReader& r, bool with_bridge_law) {
   ContactParams c;
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
                     &c.contact_angle, &c.lambda_prefactor}) {
@@ -55,6 +60,14 @@ ContactParams get_params(io::BinaryReader& r) {
   if (mode > static_cast<std::uint8_t>(DampingMode::capped_per_mode))
     throw InputError(r.origin() + ": damaged (damping mode)");
   c.damping = static_cast<DampingMode>(mode);
+  c.bridge_law = 0;
+  if (with_bridge_law) {
+    c.bridge_law = r.get<std::uint8_t>();
+    if (c.bridge_law >= kBridgeLawCount) throw InputError(r.origin() + ": damaged (bridge law)");
+    c.surface_tension = r.get<double>();
+    if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0))
+      throw InputError(r.origin() + ": damaged (contact law)");
+  }
   return c;
 }
 void put_liquid_params(io::BinaryWriter& w, const LiquidParams& p) {
@@ -146,7 +159,8 @@ struct SimulationCodec {
   }
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
-    if (r.get<std::uint32_t>() != kStateTag)
+    const auto tag = r.get<std::uint32_t>();
+    if (tag != kStateTag && tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
     ParticleStore p;
     each_field(p, [&](auto& v) { r.get_vector(v); });
@@ -162,7 +176,7 @@ struct SimulationCodec {
                 all_at_least(p.inv_inertia, std::numeric_limits<double>::min()),
             r, "particle radius or mass");
     const ParticleStore saved = p;
-    const ContactParams params = get_params(r);
+    const ContactParams params = get_params(r, tag == kStateTag);
     const auto dt = r.get<double>();
     const auto skin = r.get<double>();
     const auto range = r.get<double>();

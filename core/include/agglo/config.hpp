@@ -37,7 +37,8 @@ struct ContactConfig {
 };
 
 struct CapillaryConfig {
-  std::optional<double> kappa;  // capillary prefactor (N/m), >= 0; default 2 pi gamma_s cos(theta)
+  std::string law = "richefeu";  // the bridge law, a name of laws/bridge_laws.hpp's list
+  std::optional<double> kappa;   // capillary prefactor (N/m), >= 0; default 2 pi gamma_s cos(theta)
   double surface_tension = 0.072;  // gamma_s (N/m), >= 0
   double contact_angle = 0.0;      // theta (rad), in [0, pi/2)
   double lambda_prefactor = 0.9;   // c_lambda of SPEC §2 (the paper's "alpha" of eq. 4), > 0

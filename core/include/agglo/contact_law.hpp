@@ -1,6 +1,8 @@
 #pragma once
 // The force laws of SPEC §2 as pure functions: no state, no threads. The pair and wall kernels call
-// these, and the unit tests check them against the equations evaluated by hand.
+// these, and the unit tests check them against the equations evaluated by hand. The capillary
+// bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written with an explicit
+// decay length and rupture distance stay here, for the tests.
 //
 // Sign conventions (SPEC §1-2): h is the signed gap (h < 0 is an overlap of depth -h); n points
 // from i to j; a positive normal force is repulsive; the force on j is f_n n + f_t, the force on i
@@ -28,27 +30,15 @@ inline double rupture_distance(double contact_angle, double bond_volume) {
   return (1.0 + 0.5 * contact_angle) * std::cbrt(bond_volume);
 }
 
-// The constants of a bridge between spheres of radii r_i, r_j that do not depend on its volume.
-struct BridgeConstants {
-  double contact_force;    // -kappa R_g, R_g = sqrt(R_i R_j): eq. 2 in contact (N)
-  double decay_prefactor;  // c_lambda r^(-1/2), r = max(R_i/R_j, R_j/R_i)
-  double harmonic_radius;  // R_h = 2 R_i R_j / (R_i + R_j) (m)
-};
-inline BridgeConstants bridge_constants(double kappa, double lambda_prefactor, double r_i,
-                                        double r_j) {
-  const double size_ratio = std::max(r_i / r_j, r_j / r_i);
-  return {-kappa * std::sqrt(r_i * r_j), lambda_prefactor / std::sqrt(size_ratio),
-          2.0 * r_i * r_j / (r_i + r_j)};
-}
-
 // Decay length of the capillary force, eq. 4 with h(r) = r^(-1/2):
 // lambda = c_lambda r^(-1/2) sqrt(V_b / R_h).
 inline double decay_length(double decay_prefactor, double harmonic_radius, double bond_volume) {
   return decay_prefactor * std::sqrt(bond_volume / harmonic_radius);
 }
 inline double decay_length(double lambda_prefactor, double r_i, double r_j, double bond_volume) {
-  const BridgeConstants b = bridge_constants(1.0, lambda_prefactor, r_i, r_j);
-  return decay_length(b.decay_prefactor, b.harmonic_radius, bond_volume);
+  const double size_ratio = std::max(r_i / r_j, r_j / r_i);
+  return decay_length(lambda_prefactor / std::sqrt(size_ratio), 2.0 * r_i * r_j / (r_i + r_j),
+                      bond_volume);
 }
 
 // Capillary force of a liquid bond, eq. 2 (N, negative: attractive). R_g = sqrt(R_i R_j).
@@ -73,24 +63,6 @@ inline bool below_rupture_distance(double h, double bond_volume, double contact_
   if (h <= 0.0) return true;
   const double g = h / (1.0 + 0.5 * contact_angle);
   return g * g * g < bond_volume;
-}
-
-// Eq. 2-4 for a bond of volume V_b at gap h, from the bridge's constants: the capillary force of
-// SPEC §2 (N, <= 0), zero beyond h_max(V_b).
-inline double capillary_force_of_bridge(const BridgeConstants& b, double h, double bond_volume,
-                                        double contact_angle) {
-  if (h < 0.0) return b.contact_force;
-  if (!within_rupture_distance(h, bond_volume, contact_angle)) return 0.0;
-  return b.contact_force *
-         std::exp(-h / decay_length(b.decay_prefactor, b.harmonic_radius, bond_volume));
-}
-
-// The same for a bond between spheres of radii r_i, r_j.
-inline double capillary_force_of_bond(double kappa, double r_i, double r_j, double h,
-                                      double bond_volume, double contact_angle,
-                                      double lambda_prefactor) {
-  return capillary_force_of_bridge(bridge_constants(kappa, lambda_prefactor, r_i, r_j), h,
-                                   bond_volume, contact_angle);
 }
 
 // Damping coefficient of one pair (N s/m) under the damping mode of SPEC §2: the constant gamma

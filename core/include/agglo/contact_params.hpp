@@ -1,5 +1,7 @@
 #pragma once
 // The parameters the force kernels read, gathered from a Config once per run.
+#include <cstddef>
+
 #include "agglo/config.hpp"
 
 namespace agglo {
@@ -16,7 +18,9 @@ struct ContactParams {
   double friction;          // particle-particle mu
   DampingMode damping;
   double damping_ratio;     // zeta ("ratio") or zeta_cap ("capped")
+  std::size_t bridge_law;   // capillary.law as its index in BridgeLaws (laws/bridge_laws.hpp)
   double kappa;             // capillary prefactor (N/m)
+  double surface_tension;   // gamma_s (N/m)
   double contact_angle;     // (rad)
   double lambda_prefactor;  // c_lambda
 };

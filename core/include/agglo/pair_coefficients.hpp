@@ -14,9 +14,9 @@ namespace agglo {
 
 struct PairCoefficients {
   AlignedVector<double> gamma_n, gamma_t;  // dashpots of SPEC §2 for the pair's m* (N s/m)
-  AlignedVector<double> bridge_force;      // -kappa R_g: the capillary force in contact (N)
-  AlignedVector<double> decay_prefactor;   // c_lambda / sqrt(r): lambda = this * sqrt(V_b / R_h)
-  AlignedVector<double> harmonic_radius;   // R_h = 2 R_i R_j / (R_i + R_j) (m)
+  // The bridge law's BridgeConstants (laws/bridge.hpp): the capillary force in contact (N) and
+  // the law's two shape constants.
+  AlignedVector<double> bridge_force, bridge_shape_a, bridge_shape_b;
 
   // Works the constants out for every pair of `pairs`, unless they already belong to its
   // current build.

@@ -1,0 +1,37 @@
+#pragma once
+// What a capillary bridge law is to the engine (SPEC §2, "capillary"; "Other laws beside the
+// paper's"). A law is a struct with
+//   name                          its value of the key capillary.law;
+//   constants(params, r_i, r_j)   the pair's BridgeConstants, worked out once a pair-list build;
+//   decay_argument(h, V_b, a, b)  for a stretched bridge (0 <= h <= h_max), a number the law
+//                                 turns into the force by decay(); a and b are the constants'
+//                                 shape_a and shape_b; vectorisable (no call, no branch);
+//   decay(x)                      f_c(h) / f_c(contact), in (0, 1];
+//   scalar_decay                  true when decay() does not vectorise (std::exp): the kernel
+//                                 then calls it only for the bridges that hold.
+// The force in contact (h < 0) is the constants' contact_force; beyond the rupture distance it is
+// 0. Every law ruptures at eq. 3's h_max = (1 + theta/2) V_b^(1/3) (contact_law.hpp): the liquid
+// rules of SPEC §3 rest on it, and Willett's law takes it from Lian et al. (1993), where eq. 3
+// comes from.
+//
+// The pair kernel (forces.cpp) and the scalar bridge_force() below evaluate a law with the same
+// expressions, so they give the same bits; laws are listed in bridge_laws.hpp.
+#include "agglo/contact_law.hpp"
+
+namespace agglo {
+
+struct BridgeConstants {
+  double contact_force;  // f_c in contact, h < 0 (N, <= 0)
+  double shape_a;        // the law's first constant of the pair
+  double shape_b;        // its second
+};
+
+// f_c of a bond of volume V_b at gap h under `Law` (N, <= 0): the scalar form of the kernel's.
+template <class Law>
+double bridge_force(const BridgeConstants& b, double h, double bond_volume, double contact_angle) {
+  if (h < 0.0) return b.contact_force;
+  if (!within_rupture_distance(h, bond_volume, contact_angle)) return 0.0;
+  return b.contact_force * Law::decay(Law::decay_argument(h, bond_volume, b.shape_a, b.shape_b));
+}
+
+}  // namespace agglo
