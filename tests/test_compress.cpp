@@ -12,6 +12,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agglo/compression.hpp"
@@ -186,14 +187,17 @@ TEST(PeakDetection, SmoothingIsACentredAverage) {
   EXPECT_DOUBLE_EQ(s[4], 0.0);
 }
 
-// Under each bridge law: the law travels in the checkpoint (a resumed run under the paper's law
-// would part from the Willett run at once).
+// Under each bridge law, and with the bridges' viscosity: both travel in the checkpoint (a resumed
+// run under the paper's law, or without viscosity, would part from the run at once).
 TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   std::vector<std::string> last_rows;
-  for (const std::string law : {"richefeu", "willett"}) {
-    SCOPED_TRACE(law);
+  const std::pair<std::string, double> models[] = {
+      {"richefeu", 0.0}, {"willett", 0.0}, {"richefeu", 1e-3}};
+  for (const auto& [law, viscosity] : models) {
+    SCOPED_TRACE(law + " viscosity " + std::to_string(viscosity));
     Config c = small_config();
     c.capillary.law = law;
+    c.capillary.viscosity = viscosity;
     c.compress.platen_speed = 0.05;
     c.compress.strain_max = 0.01;
     CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
@@ -215,6 +219,7 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
     last_rows.push_back(series_line(whole.series().back()));
   }
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
+  EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
 }
 
 class DamagedCheckpoint : public ::testing::Test {

@@ -325,7 +325,7 @@ TEST(ConfigErrors, BadDampingMode) {
             std::string::npos);
 }
 
-TEST(ConfigErrors, BadBridgeLaw) {
+TEST(ConfigErrors, BadBridgeLawOrViscosity) {
   const std::string msg = parse_error("[capillary]\nlaw = \"laplace\"\n");
   EXPECT_NE(msg.find("config.toml:2: capillary.law = \"laplace\": must be one of \"richefeu\", "
                      "\"willett\""),
@@ -339,6 +339,10 @@ TEST(ConfigErrors, BadBridgeLaw) {
   willett.capillary.law = "willett";
   EXPECT_NE(to_toml(willett).find("law = \"willett\""), std::string::npos);
   EXPECT_EQ(parse_config(to_toml(willett), "resolved"), willett);
+  const std::string viscosity = parse_error("[capillary]\nviscosity = -1e-3\n");
+  EXPECT_NE(viscosity.find("capillary.viscosity = -0.001: must be >= 0 (Pa s)"), std::string::npos)
+      << viscosity;
+  EXPECT_EQ(to_toml(Config{}).find("viscosity"), std::string::npos);
 }
 
 TEST(ConfigErrors, BadDtString) {

@@ -4,6 +4,7 @@
 // contact, sticking and sliding, with and without a carried spring, dry and wet.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "agglo/contact_law.hpp"
 #include "agglo/forces.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/random.hpp"
 #include "scenes.hpp"
@@ -44,9 +46,19 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
       fc = bridge_force<Law>(Law::constants(c, ri, rj), h, bond_volume, c.contact_angle);
     });
   r.capillary = fc;
+  // The bridge's lubrication last (lubrication_forces_of_chunk), on v_n = (v_j - v_i) . n.
+  const auto add_lubrication = [&] {
+    if (!(bond_volume > 0.0 && c.viscosity > 0.0)) return;
+    const double vn =
+        (p.vx[j] - p.vx[i]) * n.x + (p.vy[j] - p.vy[i]) * n.y + (p.vz[j] - p.vz[i]) * n.z;
+    const double fv = lubrication_force(lubrication_constants(c.viscosity, ri, rj), vn, h);
+    r.normal += fv;
+    r.force = {r.force.x + fv * n.x, r.force.y + fv * n.y, r.force.z + fv * n.z};
+  };
   if (!(h < 0.0)) {
     r.normal = 0.0 + fc;
     r.force = {r.normal * n.x + 0.0, r.normal * n.y + 0.0, r.normal * n.z + 0.0};
+    add_lubrication();
     return r;
   }
   const Vec3 vc = p.velocity(j) - p.velocity(i) -
@@ -70,15 +82,17 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
     r.normal += fc;
     r.force = {contact.x + fc * n.x, contact.y + fc * n.y, contact.z + fc * n.z};
   }
+  add_lubrication();
   r.torque_lever = cross(n, t.force);
   return r;
 }
 
-// Dry, or wet under the bridge law of this name.
+// Dry, or wet under the bridge law of this name (with "+viscosity": and the bridges' lubrication).
 class PairKernel : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   const bool wet = GetParam() != "dry";
+  const std::string law = GetParam().substr(0, GetParam().find('+'));
   // Polydisperse, overlapping, spinning: about half the listed pairs touch.
   ParticleStore p = test::jittered_cluster(9, 4.6e-6, 5e-6, 0.05, 0.3, 11);
   ContactParams c;
@@ -86,7 +100,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   c.damping = DampingMode::capped;
   c.damping_ratio = 0.7;
   c.contact_angle = 0.2;
-  if (wet) c.bridge_law = bridge_law_index(GetParam());
+  if (wet) c.bridge_law = bridge_law_index(law);
+  if (GetParam().ends_with("+viscosity")) c.viscosity = 1e-3;
   ASSERT_LT(c.bridge_law, kBridgeLawCount);
   PairList pairs;
   pairs.build(p, 1e-6, 0.2 * p.min_radius());
@@ -176,8 +191,13 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel, ::testing::Values("dry", "richefeu", "willett"),
-                         [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel,
+                         ::testing::Values("dry", "richefeu", "willett", "richefeu+viscosity"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           std::replace(name.begin(), name.end(), '+', '_');
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace agglo

@@ -467,6 +467,14 @@ Key bridge_law_key() {
   return key;
 }
 
+// capillary.viscosity: added after studies were run, so left out of to_toml at its default.
+Key viscosity_key() {
+  Key key =
+      real_key("viscosity", &Config::capillary, &CapillaryConfig::viscosity, non_negative, "Pa s");
+  key.omitted_at_default = true;
+  return key;
+}
+
 std::vector<Section> make_schema() {
   using C = Config;
   constexpr double half_pi = std::numbers::pi / 2;
@@ -491,6 +499,7 @@ std::vector<Section> make_schema() {
                  "N/m"),
         real_key("contact_angle", &C::capillary, &CapillaryConfig::contact_angle,
                  Range{0.0, half_pi, false, true, "in [0, pi/2)"}, "rad"),
+        viscosity_key(),
         real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor, positive,
                  "")}},
       {"liquid",

@@ -17,7 +17,8 @@ ContactParams::ContactParams(const Config& c)
       kappa(c.capillary.kappa_value()),
       surface_tension(c.capillary.surface_tension),
       contact_angle(c.capillary.contact_angle),
-      lambda_prefactor(c.capillary.lambda_prefactor) {
+      lambda_prefactor(c.capillary.lambda_prefactor),
+      viscosity(c.capillary.viscosity) {
   // load_config refuses an unknown law; a Config built in code may still hold one.
   if (bridge_law == kBridgeLawCount)
     throw InputError("capillary.law: no bridge law \"" + c.capillary.law + "\"");

@@ -216,6 +216,34 @@ __attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk
   }
 }
 
+// Adds the bridges' lubrication force (laws/bridge_viscosity.hpp: lubrication_force(), term for
+// term) of the liquid bonds among the `count` pairs from pair `begin` on, after their capillary
+// force. Only runs with a viscosity (the paper's model has none), so it reads the velocities
+// again rather than have the contact passes keep v_n for it: v_n = (v_j - v_i) . n, spin having
+// no part along n.
+__attribute__((target_clones("avx2", "default"))) void lubrication_forces_of_chunk(
+    std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    const double* __restrict bond_volume, const double* __restrict lubrication,
+    const double* __restrict lubrication_gap, const double* __restrict gap,
+    const double* __restrict nx, const double* __restrict ny, const double* __restrict nz,
+    double* __restrict fx, double* __restrict fy, double* __restrict fz,
+    double* __restrict normal) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const int i = first[q], j = second[q];
+    const double vn = (vx[j] - vx[i]) * nx[q] + (vy[j] - vy[i]) * ny[q] + (vz[j] - vz[i]) * nz[q];
+    const double h = gap[q], floor = lubrication_gap[q];
+    // std::max(h, h_min), as lubrication_force() takes it.
+    const double fv =
+        pick(bond_volume[q] > 0.0, -lubrication[q] * vn / pick(h < floor, floor, h), 0.0);
+    normal[q] += fv;
+    fx[q] += fv * nx[q];
+    fy[q] += fv * ny[q];
+    fz[q] += fv * nz[q];
+  }
+}
+
 // The contact forces of pairs [begin, end), kChunkPairs at a time, under the bridge law `Law`.
 template <class Law>
 void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
@@ -241,6 +269,12 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
                                    out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
                                    out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
                                    out.capillary.data(), c.contact_angle);
+    if (!coeff.lubrication.empty())
+      lubrication_forces_of_chunk(from, count, pairs.first.data(), pairs.second.data(), p.vx.data(),
+                                  p.vy.data(), p.vz.data(), state.bond_volume.data(),
+                                  coeff.lubrication.data(), coeff.lubrication_gap.data(),
+                                  out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+                                  out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data());
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 
 namespace agglo {
 
@@ -29,6 +30,18 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
       bridge_shape_b[q] = b.shape_b;
     }
   });
+  const bool viscous = c.viscosity > 0.0;
+  lubrication.resize(viscous ? np : 0);
+  lubrication_gap.resize(viscous ? np : 0);
+  if (viscous) {
+#pragma omp parallel for schedule(static)
+    for (std::size_t q = 0; q < np; ++q) {
+      const LubricationConstants l =
+          lubrication_constants(c.viscosity, p.radius[first[q]], p.radius[second[q]]);
+      lubrication[q] = l.coefficient;
+      lubrication_gap[q] = l.gap_floor;
+    }
+  }
   list_build_ = pairs.builds();
 }
 

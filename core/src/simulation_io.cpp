@@ -17,7 +17,8 @@ namespace agglo {
 namespace {
 
 constexpr std::uint32_t kStateTag = 0x41534d33;  // "ASM3"
-// Before the bridge law and gamma_s were saved; read as the paper's law (the only one then).
+// Before the bridge law, gamma_s and eta were saved; read as the paper's law (the only one
+// then), without viscosity.
 constexpr std::uint32_t kStateTagRichefeuOnly = 0x41534d32;  // "ASM2"
 
 template <class F>
@@ -48,6 +49,7 @@ void put_params(io::BinaryWriter& w, const ContactParams& c) {
   w.put(static_cast<std::uint8_t>(c.damping));
   w.put(static_cast<std::uint8_t>(c.bridge_law));
   w.put(c.surface_tension);
+  w.put(c.viscosity);
 }
 ContactParams get_params(io::BinaryReader& r, bool with_bridge_law) {
   ContactParams c;
@@ -61,11 +63,14 @@ ContactParams get_params(io::BinaryReader& r, bool with_bridge_law) {
     throw InputError(r.origin() + ": damaged (damping mode)");
   c.damping = static_cast<DampingMode>(mode);
   c.bridge_law = 0;
+  c.viscosity = 0.0;
   if (with_bridge_law) {
     c.bridge_law = r.get<std::uint8_t>();
     if (c.bridge_law >= kBridgeLawCount) throw InputError(r.origin() + ": damaged (bridge law)");
     c.surface_tension = r.get<double>();
-    if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0))
+    c.viscosity = r.get<double>();
+    if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0 &&
+          std::isfinite(c.viscosity) && c.viscosity >= 0))
       throw InputError(r.origin() + ": damaged (contact law)");
   }
   return c;

@@ -9,6 +9,7 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/particles.hpp"
 
 namespace agglo {
@@ -68,8 +69,11 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
           c.damping == DampingMode::capped || c.damping == DampingMode::capped_per_mode;
       if (capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
         out.capped.push_back({r, q, gn, gt});
+      // The bridges' lubrication adds its dashpot at h_min to the normal channel (walls are dry).
+      const double gv =
+          q == kWall ? 0.0 : lubrication_damping(lubrication_constants(c.viscosity, r, q));
       const int z = max_contacts(r, q);
-      const double rate = z * std::max(gn, kSphereTangentialMobility * gt) / m;
+      const double rate = z * std::max(gn + gv, kSphereTangentialMobility * gt) / m;
       const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
       if (limit < out.dt_damping) {
         out.dt_damping = limit;

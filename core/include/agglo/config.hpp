@@ -42,7 +42,9 @@ struct CapillaryConfig {
   double surface_tension = 0.072;  // gamma_s (N/m), >= 0
   double contact_angle = 0.0;      // theta (rad), in [0, pi/2)
   double lambda_prefactor = 0.9;   // c_lambda of SPEC §2 (the paper's "alpha" of eq. 4), > 0
-  double kappa_value() const;      // kappa if set, else 2 pi gamma_s cos(theta)
+  double viscosity =
+      0.0;  // eta of the bridge's lubrication force (Pa s), >= 0; 0: none (the paper)
+  double kappa_value() const;  // kappa if set, else 2 pi gamma_s cos(theta)
   bool operator==(const CapillaryConfig&) const = default;
 };
 

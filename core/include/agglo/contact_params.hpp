@@ -23,6 +23,7 @@ struct ContactParams {
   double surface_tension;   // gamma_s (N/m)
   double contact_angle;     // (rad)
   double lambda_prefactor;  // c_lambda
+  double viscosity;         // eta of the bridges' lubrication force (Pa s); 0: none
 };
 
 }  // namespace agglo

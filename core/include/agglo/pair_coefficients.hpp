@@ -17,6 +17,9 @@ struct PairCoefficients {
   // The bridge law's BridgeConstants (laws/bridge.hpp): the capillary force in contact (N) and
   // the law's two shape constants.
   AlignedVector<double> bridge_force, bridge_shape_a, bridge_shape_b;
+  // The bridges' lubrication (laws/bridge_viscosity.hpp): 6 pi eta R*^2 (N s) and h_min (m); empty
+  // when the viscosity is 0.
+  AlignedVector<double> lubrication, lubrication_gap;
 
   // Works the constants out for every pair of `pairs`, unless they already belong to its
   // current build.
