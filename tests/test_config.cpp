@@ -630,6 +630,8 @@ TEST(ConfigToml, RoundTripIsExact) {
   c.contact.damping = DampingMode::capped;
   c.capillary.kappa = 2.0 / 3.0;
   c.capillary.contact_angle = std::nextafter(std::numbers::pi / 2, 0.0);
+  c.capillary.law = "willett";
+  c.capillary.viscosity = 1.0 / 7.0;
   c.liquid.mode = LiquidMode::local;
   c.liquid.update_every = 7;
   c.compress.platen_speed = 0.047;
