@@ -5,8 +5,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -765,6 +767,49 @@ TEST(ConfigCli, ExitCodes) {
   EXPECT_NE(err.find("agglo-test: error: the granule blew up at step 12\n"), std::string::npos)
       << err;
   EXPECT_NE(err.find("agglo-test: error: disk full\n"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace agglo
+
+namespace agglo {
+namespace {
+
+TEST(ConfigReference, DocsConfigMdIsCurrent) {
+  const fs::path path = fs::path(AGGLO_SOURCE_DIR) / "docs" / "config.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(file, config_reference())
+      << "docs/config.md is behind the schema: agglo-run --config-reference > docs/config.md";
+}
+
+TEST(ConfigReference, EveryKeyHasItsDefaultRangeAndMeaning) {
+  const std::string text = config_reference();
+  std::istringstream lines(text);
+  std::string line, section;
+  std::size_t keys = 0;
+  while (std::getline(lines, line)) {
+    if (line.starts_with("## [")) section = line.substr(4, line.size() - 5);
+    if (!line.starts_with("| `")) continue;
+    // | `key` | default | allowed | meaning |: five bars, no empty cell.
+    std::vector<std::string> cells;
+    std::size_t from = 1;
+    for (std::size_t bar; (bar = line.find(" |", from)) != std::string::npos; from = bar + 2)
+      cells.push_back(line.substr(from, bar - from));
+    ASSERT_EQ(cells.size(), 4u) << line;
+    for (const std::string& cell : cells)
+      EXPECT_NE(cell.find_first_not_of(' '), std::string::npos) << line;
+    const std::string name = cells[0].substr(2, cells[0].size() - 3);
+    // The default it shows is the one a run takes.
+    const auto value = setting_text(Config{}, section + "." + name);
+    if (value) EXPECT_EQ(cells[1], " `" + *value + "`") << line;
+    ++keys;
+  }
+  EXPECT_GE(keys, 50u);
+  EXPECT_NE(text.find("| `law` | `\"richefeu\"` | one of \"richefeu\", \"willett\" |"),
+            std::string::npos);
+  EXPECT_NE(text.find("| `k_n` | `1000.0` | a number > 0 (N/m) |"), std::string::npos);
 }
 
 }  // namespace

@@ -16,7 +16,8 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
   const RunConfig defaults;
   app.add_option("--config", options.config_files,
                  "TOML configuration file; repeat to layer files, later ones win "
-                 "(default: none, the built-in defaults)")
+                 "(default: none, the built-in defaults; every key, its default and range: "
+                 "docs/config.md, or agglo-run --config-reference)")
       ->type_name("FILE")
       ->allow_extra_args(false);
   app.add_option("--set", options.overrides,

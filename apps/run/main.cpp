@@ -166,7 +166,15 @@ int main(int argc, char** argv) {
   cli.add_flag("--keep-granule", keep_granule,
                "compress the granule already in DIR/granule (and its DIR/pack) as it is, "
                "whatever configuration made it");
+  bool config_reference = false;
+  cli.add_flag("--config-reference", config_reference,
+               "print every configuration key with its default, range and meaning (Markdown: "
+               "docs/config.md) and exit");
   return app::run_app("run", argc, argv, cli, [&]() -> int {
+    if (config_reference) {
+      fmt::print("{}", agglo::config_reference());
+      return 0;
+    }
     const Config config = app::resolve_config(common);
     // Known from the configuration: refused before the packing runs, not after it.
     check_granule_fits(static_cast<std::size_t>(config.granule.particles),

@@ -282,7 +282,15 @@ struct Key {
   // Left out of to_toml at its default value, so that the stage records (inputs.toml) written
   // before the key existed still match.
   bool omitted_at_default = false;
+  std::string allowed;   // the values it takes, as its errors say ("> 0 (N/m)")
+  std::string_view doc;  // one line: what it is (docs/config.md)
 };
+
+// The key with its one-line description.
+Key doc(Key key, std::string_view text) {
+  key.doc = text;
+  return key;
+}
 
 struct Section {
   std::string_view name;
@@ -292,11 +300,13 @@ struct Section {
 template <class S>
 Key real_key(std::string_view name, S Config::*section, double S::*field, Range range,
              std::string_view unit) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             (c.*section).*field = read_double(n, s, range, unit);
           },
           [=](const Config& c) { return format_double((c.*section).*field); }};
+  key.allowed = fmt::format("a number {}{}", range.text, unit_suffix(unit));
+  return key;
 }
 
 // An optional number; the string "auto" unsets it (the default that config.hpp describes).
@@ -304,7 +314,7 @@ Key real_key(std::string_view name, S Config::*section, double S::*field, Range 
 template <class S>
 Key optional_real_key(std::string_view name, S Config::*section, std::optional<double> S::*field,
                       Range range, std::string_view unit, bool write_auto) {
-  return {
+  Key key{
       name,
       [=](Config& c, const toml::node& n, const Source& s) {
         auto& value = (c.*section).*field;
@@ -322,52 +332,63 @@ Key optional_real_key(std::string_view name, S Config::*section, std::optional<d
         if (write_auto) return std::string("\"auto\"");
         return std::nullopt;
       }};
+  key.allowed = fmt::format("a number {}{} or \"auto\"", range.text, unit_suffix(unit));
+  return key;
 }
 
 template <class S>
 Key integer_key(std::string_view name, S Config::*section, int S::*field, int lo) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             (c.*section).*field =
                 static_cast<int>(read_integer(n, s, lo, std::numeric_limits<int>::max()));
           },
           [=](const Config& c) { return fmt::format("{}", (c.*section).*field); }};
+  key.allowed = fmt::format("an integer >= {}", lo);
+  return key;
 }
 
 template <class S>
 Key boolean_key(std::string_view name, S Config::*section, bool S::*field) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             if (!n.is_boolean()) fail_type(n, s, "true or false");
             (c.*section).*field = *n.value<bool>();
           },
           [=](const Config& c) { return std::string((c.*section).*field ? "true" : "false"); }};
+  key.allowed = "true or false";
+  return key;
 }
 
 template <class S>
 Key string_key(std::string_view name, S Config::*section, std::string S::*field) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             (c.*section).*field = read_string(n, s);
           },
           [=](const Config& c) { return quote((c.*section).*field); }};
+  key.allowed = "a string";
+  return key;
 }
 
 template <class S, class Enum, std::size_t N>
 Key choice_key(std::string_view name, S Config::*section, Enum S::*field,
                const Choice<Enum> (&choices)[N]) {
-  return {
+  Key key{
       name,
       [=, &choices](Config& c, const toml::node& n, const Source& s) {
         (c.*section).*field = read_choice(n, s, choices);
       },
       [=, &choices](const Config& c) { return quote(choice_name((c.*section).*field, choices)); }};
+  for (const auto& choice : choices)
+    key.allowed += (key.allowed.empty() ? "one of " : ", ") + quote(choice.name);
+  return key;
 }
 
 template <class S>
 Key real_list_key(std::string_view name, S Config::*section, std::vector<double> S::*field,
                   Range range) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             (c.*section).*field =
                 read_list<double>(n, s, [&](const toml::node& item, const Source& item_source) {
@@ -375,11 +396,13 @@ Key real_list_key(std::string_view name, S Config::*section, std::vector<double>
                 });
           },
           [=](const Config& c) { return format_list((c.*section).*field, format_double); }};
+  key.allowed = fmt::format("a list of numbers, each {}", range.text);
+  return key;
 }
 
 template <class S>
 Key string_list_key(std::string_view name, S Config::*section, std::vector<std::string> S::*field) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             // A --set text is one string only when it is not a TOML list.
             const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
@@ -388,15 +411,19 @@ Key string_list_key(std::string_view name, S Config::*section, std::vector<std::
           [=](const Config& c) {
             return format_list((c.*section).*field, [](const std::string& v) { return quote(v); });
           }};
+  key.allowed = "a list of strings";
+  return key;
 }
 
 Key seed_key() {
-  return {"seed",
+  Key key{"seed",
           [](Config& c, const toml::node& n, const Source& s) {
             c.run.seed = static_cast<std::uint64_t>(
                 read_integer(n, s, 0, std::numeric_limits<std::int64_t>::max()));
           },
           [](const Config& c) { return fmt::format("{}", c.run.seed); }};
+  key.allowed = "an integer >= 0";
+  return key;
 }
 
 // While a configuration loads, liquid.volume_ratio is NaN until a file or override gives it (or
@@ -406,7 +433,7 @@ constexpr double kNotGiven = std::numeric_limits<double>::quiet_NaN();
 constexpr Range debonding_range{0.0, 1.0, true, true, "in (0, 1)"};
 
 Key volume_ratio_key() {
-  return {"volume_ratio",
+  Key key{"volume_ratio",
           [](Config& c, const toml::node& n, const Source& s) {
             if (!n.is_number() && (n.is_string() || s.raw) && read_string(n, s) == "auto")
               c.liquid.volume_ratio = kNotGiven;
@@ -417,6 +444,8 @@ Key volume_ratio_key() {
             if (c.liquid.amount != LiquidAmount::volume_ratio) return std::nullopt;
             return format_double(c.liquid.volume_ratio);
           }};
+  key.allowed = "a number >= 0 (with liquid.amount = \"volume_ratio\")";
+  return key;
 }
 
 // A [study] list of strings whose every item is checked where it is written, by `check` on a
@@ -424,7 +453,7 @@ Key volume_ratio_key() {
 using ItemCheck = void (*)(Config&, const std::string&, const std::string&);
 Key checked_item_list_key(std::string_view name, std::vector<std::string> StudyConfig::*field,
                           ItemCheck check) {
-  return {name,
+  Key key{name,
           [=](Config& c, const toml::node& n, const Source& s) {
             const Source item_source{s.subject, n.is_array() ? std::nullopt : s.raw};
             std::vector<std::string> items = read_list<std::string>(n, item_source, read_string);
@@ -438,6 +467,8 @@ Key checked_item_list_key(std::string_view name, std::vector<std::string> StudyC
           [=](const Config& c) {
             return format_list(c.study.*field, [](const std::string& v) { return quote(v); });
           }};
+  key.allowed = "a list of strings, each checked as the key it sets";
+  return key;
 }
 
 // Added after studies were run: left out of to_toml at its default (Key::omitted_at_default).
@@ -463,6 +494,8 @@ Key bridge_law_key() {
             c.capillary.law = name;
           },
           [](const Config& c) -> std::optional<std::string> { return quote(c.capillary.law); }};
+  for (const std::string& law : bridge_law_names())
+    key.allowed += (key.allowed.empty() ? "one of " : ", ") + quote(law);
   key.omitted_at_default = true;
   return key;
 }
@@ -480,73 +513,126 @@ std::vector<Section> make_schema() {
   constexpr double half_pi = std::numbers::pi / 2;
   return {
       {"particles",
-       {real_key("d_max", &C::particles, &ParticlesConfig::d_max, positive, "m"),
-        real_key("size_ratio", &C::particles, &ParticlesConfig::size_ratio, at_least_one, ""),
-        real_key("density", &C::particles, &ParticlesConfig::density, positive, "kg/m^3")}},
+       {doc(real_key("d_max", &C::particles, &ParticlesConfig::d_max, positive, "m"),
+            "largest particle diameter d_max (Table 1: 10 µm)"),
+        doc(real_key("size_ratio", &C::particles, &ParticlesConfig::size_ratio, at_least_one, ""),
+            "d_max / d_min; diameters uniform in volume fraction between them (SPEC §4)"),
+        doc(real_key("density", &C::particles, &ParticlesConfig::density, positive, "kg/m^3"),
+            "solid density")}},
       {"contact",
-       {real_key("k_n", &C::contact, &ContactConfig::k_n, positive, "N/m"),
-        real_key("k_t", &C::contact, &ContactConfig::k_t, positive, "N/m"),
-        real_key("gamma_n", &C::contact, &ContactConfig::gamma_n, non_negative, "N s/m"),
-        real_key("gamma_t", &C::contact, &ContactConfig::gamma_t, non_negative, "N s/m"),
-        real_key("friction", &C::contact, &ContactConfig::friction, non_negative, ""),
-        choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
-        real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, "")}},
+       {doc(real_key("k_n", &C::contact, &ContactConfig::k_n, positive, "N/m"),
+            "normal stiffness of the linear spring (eq. 1)"),
+        doc(real_key("k_t", &C::contact, &ContactConfig::k_t, positive, "N/m"),
+            "tangential stiffness (eq. 5)"),
+        doc(real_key("gamma_n", &C::contact, &ContactConfig::gamma_n, non_negative, "N s/m"),
+            "normal dashpot while in contact (its use depends on contact.damping)"),
+        doc(real_key("gamma_t", &C::contact, &ContactConfig::gamma_t, non_negative, "N s/m"),
+            "tangential dashpot (its use depends on contact.damping)"),
+        doc(real_key("friction", &C::contact, &ContactConfig::friction, non_negative, ""),
+            "Coulomb friction mu between particles"),
+        doc(choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
+            "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2)"),
+        doc(real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, ""),
+            "zeta of damping = \"ratio\", or the cap zeta_cap of the capped modes")}},
       {"capillary",
-       {bridge_law_key(),
-        optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
-                          false),
-        real_key("surface_tension", &C::capillary, &CapillaryConfig::surface_tension, non_negative,
-                 "N/m"),
-        real_key("contact_angle", &C::capillary, &CapillaryConfig::contact_angle,
-                 Range{0.0, half_pi, false, true, "in [0, pi/2)"}, "rad"),
-        viscosity_key(),
-        real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor, positive,
-                 "")}},
+       {doc(bridge_law_key(),
+            "the capillary bridge's force law: the paper's (eq. 2-4) or Willett et al.'s"),
+        doc(optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
+                              false),
+            "prefactor of the paper's bridge force in contact, -kappa sqrt(R_i R_j); \"auto\": "
+            "2 pi gamma_s cos(theta)"),
+        doc(real_key("surface_tension", &C::capillary, &CapillaryConfig::surface_tension,
+                     non_negative, "N/m"),
+            "gamma_s: sets sigma_c = gamma_s / <R>, kappa's default and Willett's force"),
+        doc(real_key("contact_angle", &C::capillary, &CapillaryConfig::contact_angle,
+                     Range{0.0, half_pi, false, true, "in [0, pi/2)"}, "rad"),
+            "theta: the rupture distance (eq. 3) and cos(theta) of the force"),
+        doc(viscosity_key(),
+            "eta of the bridges' lubrication force (SPEC §2, \"Other laws\"); 0: none, the "
+            "paper's model"),
+        doc(real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor,
+                     positive, ""),
+            "c_lambda of the paper's decay length (eq. 4, the paper's alpha)")}},
       {"liquid",
-       {choice_key("amount", &C::liquid, &LiquidConfig::amount, amount_choices), volume_ratio_key(),
-        optional_real_key("debonding_distance", &C::liquid, &LiquidConfig::debonding_distance,
-                          debonding_range, "a fraction of d_max", false),
-        choice_key("mode", &C::liquid, &LiquidConfig::mode, liquid_choices),
-        integer_key("update_every", &C::liquid, &LiquidConfig::update_every, 1)}},
+       {doc(choice_key("amount", &C::liquid, &LiquidConfig::amount, amount_choices),
+            "how the total liquid V_L is given (SPEC §3)"),
+        doc(volume_ratio_key(), "V_L over the granule's solid volume"),
+        doc(optional_real_key("debonding_distance", &C::liquid, &LiquidConfig::debonding_distance,
+                              debonding_range, "a fraction of d_max", false),
+            "the uniform rule's rupture distance at activation (with liquid.amount = "
+            "\"debonding_distance\")"),
+        doc(choice_key("mode", &C::liquid, &LiquidConfig::mode, liquid_choices),
+            "how the liquid is shared out: homogeneously every update, or kept by the bonds"),
+        doc(integer_key("update_every", &C::liquid, &LiquidConfig::update_every, 1),
+            "steps between liquid updates")}},
       {"measure",
-       {choice_key("mean_radius", &C::measure, &MeasureConfig::mean_radius, mean_radius_choices)}},
+       {doc(
+           choice_key("mean_radius", &C::measure, &MeasureConfig::mean_radius, mean_radius_choices),
+           "the mean radius <R> of sigma_c = gamma_s / <R> in peak_stress_ratio (SPEC §4.4)")}},
       {"pack",
-       {integer_key("particles", &C::pack, &PackConfig::particles, 2),
-        real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
-        real_key("pressure", &C::pack, &PackConfig::pressure, positive, "Pa"),
-        real_key("packing_fraction_start", &C::pack, &PackConfig::packing_fraction_start,
-                 Range{0.0, 0.5, true, false, "in (0, 0.5]"}, "")}},
-      {"granule", {integer_key("particles", &C::granule, &GranuleConfig::particles, 1)}},
+       {doc(integer_key("particles", &C::pack, &PackConfig::particles, 2),
+            "particles in the packing box"),
+        doc(real_key("friction", &C::pack, &PackConfig::friction, non_negative, ""),
+            "particle friction while compacting"),
+        doc(real_key("pressure", &C::pack, &PackConfig::pressure, positive, "Pa"),
+            "confining pressure the box's servo reaches"),
+        doc(real_key("packing_fraction_start", &C::pack, &PackConfig::packing_fraction_start,
+                     Range{0.0, 0.5, true, false, "in (0, 0.5]"}, ""),
+            "packing fraction of the random placement")}},
+      {"granule",
+       {doc(integer_key("particles", &C::granule, &GranuleConfig::particles, 1),
+            "whole particles in the granule cut from the packing")}},
       {"compress",
-       {optional_real_key("platen_speed", &C::compress, &CompressConfig::platen_speed, positive,
-                          "m/s", false),
-        real_key("inertial_number", &C::compress, &CompressConfig::inertial_number, positive, ""),
-        real_key("strain_max", &C::compress, &CompressConfig::strain_max,
-                 Range{0.0, 1.0, true, true, "in (0, 1)"}, ""),
-        real_key("relax_time", &C::compress, &CompressConfig::relax_time, non_negative, "s"),
-        integer_key("output_every", &C::compress, &CompressConfig::output_every, 1),
-        integer_key("vtk_every", &C::compress, &CompressConfig::vtk_every, 0),
-        optional_real_key("wall_friction", &C::compress, &CompressConfig::wall_friction,
-                          non_negative, "", false),
-        boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens)}},
+       {doc(optional_real_key("platen_speed", &C::compress, &CompressConfig::platen_speed, positive,
+                              "m/s", false),
+            "speed of the top platen; \"auto\": from compress.inertial_number"),
+        doc(real_key("inertial_number", &C::compress, &CompressConfig::inertial_number, positive,
+                     ""),
+            "inertial number I that sets the platen speed (SPEC §4.3)"),
+        doc(real_key("strain_max", &C::compress, &CompressConfig::strain_max,
+                     Range{0.0, 1.0, true, true, "in (0, 1)"}, ""),
+            "platen strain at which the test ends"),
+        doc(real_key("relax_time", &C::compress, &CompressConfig::relax_time, non_negative, "s"),
+            "longest relaxation of the wet granule before loading"),
+        doc(integer_key("output_every", &C::compress, &CompressConfig::output_every, 1),
+            "steps between rows of series.csv"),
+        doc(integer_key("vtk_every", &C::compress, &CompressConfig::vtk_every, 0),
+            "steps between VTK frames; 0: none"),
+        doc(optional_real_key("wall_friction", &C::compress, &CompressConfig::wall_friction,
+                              non_negative, "", false),
+            "platen friction; \"auto\": the particle friction"),
+        doc(boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens),
+            "liquid bridges to the platens (not supported: the platens are dry)")}},
       {"run",
-       {optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
-        real_key("dt_max", &C::run, &RunConfig::dt_max, positive, "s"), spring_safety_key(),
-        seed_key(), integer_key("threads", &C::run, &RunConfig::threads, 0),
-        integer_key("checkpoint_every", &C::run, &RunConfig::checkpoint_every, 0)}},
+       {doc(optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
+            "time step; \"auto\": the largest the stability limits allow, at most run.dt_max"),
+        doc(real_key("dt_max", &C::run, &RunConfig::dt_max, positive, "s"),
+            "upper bound of run.dt = \"auto\" (Table 1's step)"),
+        doc(spring_safety_key(), "c of the spring limit dt <= c sqrt(m*/k)"),
+        doc(seed_key(), "random seed of the packing (and so of the granule)"),
+        doc(integer_key("threads", &C::run, &RunConfig::threads, 0),
+            "OpenMP threads; 0: all available"),
+        doc(integer_key("checkpoint_every", &C::run, &RunConfig::checkpoint_every, 0),
+            "steps between checkpoints; 0: none")}},
       {"study",
-       {real_list_key("friction", &C::study, &StudyConfig::friction, non_negative),
-        real_list_key("size_ratio", &C::study, &StudyConfig::size_ratio, at_least_one),
-        integer_key("samples", &C::study, &StudyConfig::samples, 1),
-        integer_key("jobs", &C::study, &StudyConfig::jobs, 1),
-        integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1),
-        checked_item_list_key("liquid", &StudyConfig::liquid, apply_liquid_amount),
-        checked_item_list_key("variants", &StudyConfig::variants, apply_variant)}},
+       {doc(real_list_key("friction", &C::study, &StudyConfig::friction, non_negative),
+            "the frictions of the grid"),
+        doc(real_list_key("size_ratio", &C::study, &StudyConfig::size_ratio, at_least_one),
+            "the size ratios of the grid"),
+        doc(integer_key("samples", &C::study, &StudyConfig::samples, 1),
+            "granules (seeds) a grid point"),
+        doc(integer_key("jobs", &C::study, &StudyConfig::jobs, 1), "points run at once"),
+        doc(integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 1),
+            "threads of each point"),
+        doc(checked_item_list_key("liquid", &StudyConfig::liquid, apply_liquid_amount),
+            "liquid amounts to sweep, each \"volume_ratio=X\" or \"debonding_distance=X\""),
+        doc(checked_item_list_key("variants", &StudyConfig::variants, apply_variant),
+            "settings to compress the same granules under too, each \"section.key=value ...\"")}},
       {"slurm",
-       {string_key("partition", &C::slurm, &SlurmConfig::partition),
-        string_key("account", &C::slurm, &SlurmConfig::account),
-        string_key("time_limit", &C::slurm, &SlurmConfig::time_limit),
-        string_list_key("extra", &C::slurm, &SlurmConfig::extra)}},
+       {doc(string_key("partition", &C::slurm, &SlurmConfig::partition), "#SBATCH --partition"),
+        doc(string_key("account", &C::slurm, &SlurmConfig::account), "#SBATCH --account"),
+        doc(string_key("time_limit", &C::slurm, &SlurmConfig::time_limit), "#SBATCH --time"),
+        doc(string_list_key("extra", &C::slurm, &SlurmConfig::extra), "further #SBATCH lines")}},
   };
 }
 
@@ -846,6 +932,32 @@ std::string to_toml(const Config& config) {
       const auto value = key.write(config);
       if (value && !(key.omitted_at_default && value == key.write(Config{})))
         out += fmt::format("{} = {}\n", key.name, *value);
+    }
+  }
+  return out;
+}
+
+std::string config_reference() {
+  std::string out =
+      "# Configuration keys\n\n"
+      "Every key Agglo reads (SPEC §7): its default, the values it takes and what it is. SI "
+      "units.\nGenerated from the schema in `core/src/config.cpp`, where every default and check "
+      "is written\nonce, by `agglo-run --config-reference > docs/config.md`; a test "
+      "(`ConfigReference.DocsConfigMdIsCurrent`)\nfails when this file falls behind it. A "
+      "configuration file sets keys by section\n(`[contact]` then `friction = 0.5`), the command "
+      "line by `--set contact.friction=0.5`;\n`\"auto\"` unsets an optional key to its "
+      "automatic value.\n";
+  const Config defaults;
+  for (const auto& section : schema()) {
+    out += fmt::format("\n## [{}]\n\n| key | default | allowed | what it is |\n|---|---|---|---|\n",
+                       section.name);
+    for (const auto& key : section.keys) {
+      const auto value = key.write(defaults);
+      out += fmt::format("| `{}` | {} | {} | {} |\n", key.name,
+                         value ? fmt::format("`{}`", *value)
+                         : key.allowed.find("\"auto\"") != std::string::npos ? "`\"auto\"`"
+                                                                             : "unset",
+                         key.allowed, key.doc);
     }
   }
   return out;

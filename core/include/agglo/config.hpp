@@ -185,6 +185,10 @@ std::vector<std::pair<std::string, std::string>> variant_overrides(const std::st
                                                                    const std::string& subject);
 void apply_variant(Config& config, const std::string& item, const std::string& subject);
 
+// Every section and key as Markdown tables (default, allowed values, one line of what it is):
+// docs/config.md, which `agglo-run --config-reference` prints.
+std::string config_reference();
+
 // The value of "section.key" as to_toml writes it (any default included); nullopt for an unknown
 // key or an unset optional one.
 std::optional<std::string> setting_text(const Config& config, const std::string& key);
