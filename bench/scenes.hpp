@@ -71,9 +71,10 @@ inline ParticleStore packed_scene(int particles, int size_ratio, std::uint64_t s
   return p;
 }
 
-// The contact law of the benchmarks: Table 1's stiffnesses, friction 0.5, capped damping.
+// The contact law of the benchmarks: Table 1's stiffnesses and kappa, friction 0.5, capped damping.
 inline ContactParams bench_contact() {
   ContactParams c;
+  c.kappa = 0.45;
   c.friction = 0.5;
   c.damping = DampingMode::capped;
   return c;

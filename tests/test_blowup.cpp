@@ -9,11 +9,18 @@
 namespace agglo {
 namespace {
 
+// Table 1 without friction (these tests were written when that was ContactParams{}).
+ContactParams frictionless() {
+  ContactParams c;
+  c.friction = 0.0;
+  return c;
+}
+
 Simulation pair_of_spheres() {
   ParticleStore p;
   p.add(10, {0, 0, 0}, 5e-6, 2600);
   p.add(11, {10.5e-6, 0, 0}, 5e-6, 2600);
-  return Simulation(std::move(p), ContactParams{}, 1e-9, 1e-6);
+  return Simulation(std::move(p), frictionless(), 1e-9, 1e-6);
 }
 
 TEST(BlowUpGuard, AStepLongerThanTheSkinStopsTheRun) {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -19,6 +20,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/peak.hpp"
 #include "scenes.hpp"
 
@@ -220,6 +222,34 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   }
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
   EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
+}
+
+// Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
+// before the bridge laws, and asm3-willett-viscous-file, interrupted runs of a 13-particle granule;
+// byte 0 is the fuzz target's kind): the old one resumes as the paper's law without viscosity,
+// the new one with the law and viscosity it was run with.
+ContactParams resumed_params(const std::string& seed_name) {
+  std::ifstream in(std::string(AGGLO_SOURCE_DIR) + "/tests/fuzz/checkpoint/" + seed_name,
+                   std::ios::binary);
+  EXPECT_TRUE(in) << seed_name;
+  const std::string seed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string path = ::testing::TempDir() + "agglo_" + seed_name + ".ckpt";
+  std::ofstream(path, std::ios::binary) << seed.substr(1);
+  const auto resumed =
+      CompressionTest::load(io::read_checkpoint(path, "agglo-compress"), seed_name);
+  std::filesystem::remove(path);
+  return resumed->simulation().params();
+}
+
+TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
+  const ContactParams old = resumed_params("asm2-interrupted-file");
+  EXPECT_EQ(old.bridge_law, bridge_law_index("richefeu"));
+  EXPECT_EQ(old.viscosity, 0.0);
+  EXPECT_EQ(old.kappa, 0.45);
+  const ContactParams willett = resumed_params("asm3-willett-viscous-file");
+  EXPECT_EQ(willett.bridge_law, bridge_law_index("willett"));
+  EXPECT_EQ(willett.viscosity, 1e-3);
+  EXPECT_EQ(willett.surface_tension, 0.072);
 }
 
 class DamagedCheckpoint : public ::testing::Test {

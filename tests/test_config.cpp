@@ -780,7 +780,8 @@ TEST(ConfigReference, DocsConfigMdIsCurrent) {
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
   const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(file, config_reference())
+  // Not EXPECT_EQ: the two whole files would fill the log.
+  EXPECT_TRUE(file == config_reference())
       << "docs/config.md is behind the schema: agglo-run --config-reference > docs/config.md";
 }
 

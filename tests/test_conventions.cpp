@@ -61,6 +61,7 @@ TEST(DebondingDistance, LiquidVolumeIsTheBruteForceFixedPointOnAPacking) {
     const double expected = static_cast<double>(below) * per_bond;
 
     ContactParams c;
+    c.friction = 0.0;  // frictionless, as before the defaults came from Config
     c.kappa = 0.45;
     Simulation sim(granule, c, 1e-10, Simulation::default_skin(granule));
     const double volume = liquid_volume_for_rupture_distance(sim, distance, theta);
@@ -92,6 +93,7 @@ TEST(Pendular, FractionAndLargestVolumeAgainstAHandCount) {
   p.add(1, {2e-6, 0, 0}, 1e-6, 2600);
   p.add(2, {7e-6, 0, 0}, 4e-6, 2600);
   ContactParams c;
+  c.friction = 0.0;  // frictionless, as before the defaults came from Config
   c.kappa = 0.45;
   Simulation sim(p, c, 1e-10, 0.2e-6);
   LiquidParams lp;

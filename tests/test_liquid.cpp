@@ -113,6 +113,7 @@ struct WetScene {
 
 WetScene wet_scene(ParticleStore p, LiquidMode mode) {
   ContactParams c;
+  c.friction = 0.0;  // frictionless, as before the defaults came from Config
   c.kappa = 0.45;
   const double skin = Simulation::default_skin(p);
   const double total = liquid_volume(p, 0.018);
@@ -398,6 +399,7 @@ TEST(LiquidAcrossRebuilds, ABondTheListDropsStaysOnItsParticlesAsFilms) {
   p.add(0, {0, 0, 0}, 5e-6, 2600);
   p.add(1, {8e-6 + 1e-8, 0, 0}, 3e-6, 2600);
   ContactParams c;
+  c.friction = 0.0;  // frictionless, as before the defaults came from Config
   c.kappa = 0.45;
   const double total = liquid_volume(p, 0.018);
   Simulation sim(std::move(p), c, 1e-9, 0.5e-6);

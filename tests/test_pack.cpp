@@ -299,6 +299,7 @@ TEST(BoxWall, ItsDashpotSeesTheParticlesMotionRelativeToTheStrain) {
     ParticleStore p;
     p.add(1, {0, 0, r - overlap}, r, 2600.0);
     ContactParams c;
+    c.friction = 0.0;  // frictionless, as before the defaults came from Config
     c.gamma_n = gamma;
     Simulation sim(std::move(p), c, 1e-9, 0.1 * r);
     PlanarWall floor;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "agglo/contact_law.hpp"
 #include "agglo/forces.hpp"
@@ -23,7 +24,7 @@ namespace {
 
 struct Reference {
   Vec3 force, n, torque_lever, spring;
-  double normal = 0, capillary = 0, gap = 0;
+  double normal = 0, capillary = 0, gap = 0, lubrication = 0;
   bool sliding = false;
 };
 
@@ -52,6 +53,7 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
     const double vn =
         (p.vx[j] - p.vx[i]) * n.x + (p.vy[j] - p.vy[i]) * n.y + (p.vz[j] - p.vz[i]) * n.z;
     const double fv = lubrication_force(lubrication_constants(c.viscosity, ri, rj), vn, h);
+    r.lubrication = fv;
     r.normal += fv;
     r.force = {r.force.x + fv * n.x, r.force.y + fv * n.y, r.force.z + fv * n.z};
   };
@@ -110,7 +112,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   PairState state;
   state.reset(pairs.size());
   Random rng(5);
-  std::size_t touching = 0, sliding = 0, degenerate = 0, bonded = 0, stretched = 0, ruptured = 0;
+  std::size_t touching = 0, sliding = 0, degenerate = 0, bonded = 0, stretched = 0, ruptured = 0,
+              lubricated = 0;
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     const double kind = rng.uniform();
     const Vec3 n = p.position(pairs.second[q]) - p.position(pairs.first[q]);
@@ -149,6 +152,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     const bool bond = before.bond_volume[q] > 0.0;
     stretched += bond && !contact && r.capillary < 0.0;
     ruptured += bond && !contact && r.capillary == 0.0;
+    lubricated += bond && c.viscosity > 0.0 && r.lubrication != 0.0;
     sliding += r.sliding;
     SCOPED_TRACE(::testing::Message() << "pair " << q << (contact ? " in contact" : " apart"));
     EXPECT_EQ(out.gap[q], r.gap);
@@ -188,11 +192,20 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     EXPECT_GT(bonded, pairs.size() / 2);
     EXPECT_GT(stretched, 50u) << "bridges stretched within their rupture distance";
     EXPECT_GT(ruptured, 50u) << "bonds beyond their rupture distance";
+    if (c.viscosity > 0.0) EXPECT_GT(lubricated, bonded / 2) << "bonds with a lubrication force";
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel,
-                         ::testing::Values("dry", "richefeu", "willett", "richefeu+viscosity"),
+// Dry, every listed bridge law, and the paper's law with the bridges' viscosity.
+std::vector<std::string> kernel_cases() {
+  std::vector<std::string> cases{"dry"};
+  for (const std::string& law : bridge_law_names())
+    cases.push_back(law);
+  cases.push_back("richefeu+viscosity");
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Agglo, PairKernel, ::testing::ValuesIn(kernel_cases()),
                          [](const auto& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '+', '_');

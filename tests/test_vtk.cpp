@@ -38,6 +38,13 @@
 namespace agglo {
 namespace {
 
+// Table 1 without friction (these tests were written when that was ContactParams{}).
+ContactParams frictionless() {
+  ContactParams c;
+  c.friction = 0.0;
+  return c;
+}
+
 namespace fs = std::filesystem;
 
 // A fresh folder per test, removed afterwards.
@@ -336,7 +343,7 @@ TEST(VtkFrames, FreeLiquidIsTheFilmWhenNoPairIsCloseEnoughForABond) {
   ParticleStore p;
   for (int k = 0; k < 3; ++k)
     p.add(k, {1e-4 * k, 0, 0}, 5e-6, 2600.0);
-  Simulation sim(std::move(p), ContactParams{}, 1e-10, 1e-6);
+  Simulation sim(std::move(p), frictionless(), 1e-10, 1e-6);
   LiquidParams lp;
   lp.total_volume = 3e-18;
   sim.activate_liquid(lp);
@@ -594,6 +601,7 @@ std::unique_ptr<Simulation> two_colour_scene() {
   p.add(1, {9.998e-6, 0, 0}, 5e-6, 2600.0);
   p.add(2, {0, 1.03e-5, 0}, 5e-6, 2600.0);
   ContactParams c;
+  c.friction = 0.0;  // frictionless, as before the defaults came from Config
   c.gamma_n = c.gamma_t = 0;
   auto sim = std::make_unique<Simulation>(std::move(p), c, 1e-10, 1e-6);
   sim->set_interaction_range(2e-6);

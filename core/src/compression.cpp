@@ -10,6 +10,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
 #include "agglo/io/binary.hpp"
+#include "agglo/laws/bridge_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/peak.hpp"
 #include "agglo/stress.hpp"
@@ -122,7 +123,12 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
 }
 
 void CompressionTest::derive(const Config& config) {
-  const double kappa_r = config.capillary.kappa_value() * mean_radius_;
+  // The bridge law's capillary force in contact at the mean radius sets the energy scale.
+  double force_per_radius = 0.0;
+  const ContactParams params = ContactParams::from(config);
+  with_bridge_law(params.bridge_law,
+                  [&]<class Law>(Law) { force_per_radius = Law::force_per_radius(params); });
+  const double kappa_r = force_per_radius * mean_radius_;
   relax_energy_ = kRelaxEnergyFraction * kappa_r * kappa_r / (2.0 * config.contact.k_n);
   relax_steps_max_ = static_cast<std::uint64_t>(std::ceil(config.compress.relax_time / limits_.dt));
   sigma_c_number_ = config.capillary.surface_tension / mean_radius_;

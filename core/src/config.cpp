@@ -291,6 +291,11 @@ Key doc(Key key, std::string_view text) {
   key.doc = text;
   return key;
 }
+// The key with what it takes said otherwise than its reader says it.
+Key allowing(Key key, std::string text) {
+  key.allowed = std::move(text);
+  return key;
+}
 
 struct Section {
   std::string_view name;
@@ -601,8 +606,9 @@ std::vector<Section> make_schema() {
         doc(optional_real_key("wall_friction", &C::compress, &CompressConfig::wall_friction,
                               non_negative, "", false),
             "platen friction; \"auto\": the particle friction"),
-        doc(boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens),
-            "liquid bridges to the platens (not supported: the platens are dry)")}},
+        allowing(doc(boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens),
+                     "liquid bridges to the platens (not supported: the platens are dry)"),
+                 "false (true is read, then refused by agglo-compress)")}},
       {"run",
        {doc(optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
             "time step; \"auto\": the largest the stability limits allow, at most run.dt_max"),

@@ -153,6 +153,7 @@ Throughput measure_throughput(const Config& config, int particles, int threads, 
   {
     ContactParams dry = ContactParams::from(config);
     dry.friction = config.pack.friction;
+    dry.viscosity = 0.0;  // as agglo-pack: no liquid
     Simulation sim(granule, dry, 1e-9, Simulation::default_skin(granule));
     sim.run(static_cast<std::uint64_t>(warm_up));
     const auto start = std::chrono::steady_clock::now();

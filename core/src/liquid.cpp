@@ -173,11 +173,6 @@ RangeRequest LiquidBonds::after_forces(Simulation& sim) {
   const RangeRequest request =
       params_.mode == LiquidMode::uniform ? update_uniform(sim) : update_local(sim);
   continuing_ = request.decide_again;
-#ifndef NDEBUG
-  if (!continuing_ && audit(sim) > 1e-10)
-    throw RunError(fmt::format("liquid audit failed at step {}: relative error {:.3g}",
-                               sim.steps_done(), audit(sim)));
-#endif
   return request;
 }
 

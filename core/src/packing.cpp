@@ -330,7 +330,8 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
 
   const auto compaction_start = std::chrono::steady_clock::now();
   ContactParams contact = ContactParams::from(config);
-  contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated
+  contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated,
+  contact.viscosity = 0.0;                  // so no bridge and no lubrication either
   const ParticleStore& p0 = placement.particles;
   // Frictionless (walls too): the tangential law carries no force whatever k_t and gamma_t are,
   // so the time-step check (which counts the tangential channel whatever the friction, for the

@@ -17,8 +17,8 @@ namespace agglo {
 namespace {
 
 constexpr std::uint32_t kStateTag = 0x41534d33;  // "ASM3"
-// Before the bridge law, gamma_s and eta were saved; read as the paper's law (the only one
-// then), without viscosity.
+// Written before the bridge law, gamma_s and eta were saved: read as the paper's law (the only
+// one then), without viscosity.
 constexpr std::uint32_t kStateTagRichefeuOnly = 0x41534d32;  // "ASM2"
 
 template <class F>

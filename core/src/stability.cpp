@@ -110,9 +110,13 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
     throw InputError(fmt::format(
         "run.dt = {:g} s is unstable: the damping limit dt * sum(gamma)/m < 2 gives dt < {:.3g} s, "
         "set by particles of radius {} with up to {} contacts (contact.damping = \"{}\", "
-        "gamma_n = {:g}, gamma_t = {:g} N s/m). {}",
+        "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}",
         dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping, to_string(c.damping),
-        c.gamma_n, c.gamma_t, ways_out));
+        c.gamma_n, c.gamma_t,
+        c.viscosity > 0.0
+            ? fmt::format(", the bridges' lubrication capillary.viscosity = {:g} Pa s", c.viscosity)
+            : "",
+        ways_out, c.viscosity > 0.0 ? ", or a smaller capillary.viscosity" : ""));
   }
   if (dt > out.dt_spring) {
     throw InputError(

@@ -205,14 +205,27 @@ void Simulation::activate_liquid(const LiquidParams& params) {
 
 void Simulation::update_liquid() {
   run_liquid(&LiquidBonds::after_forces);
+#ifndef NDEBUG
+  // After the widenings the update asked for (a rebuild may put liquid on particles as films).
+  if (liquid_->audit(*this) > 1e-10)
+    throw RunError(fmt::format("liquid audit failed at step {}: relative error {:.3g}", steps_ + 1,
+                               liquid_->audit(*this)));
+#endif
 }
 
 void Simulation::run_liquid(RangeRequest (LiquidBonds::*update)(Simulation&)) {
-  for (;;) {
+  // Each round widens the list to what the bonds need (then once more to the exact N's range):
+  // two or three rounds; many more would mean the rule and the list no longer agree.
+  constexpr int kMaxRounds = 64;
+  for (int round = 0; round < kMaxRounds; ++round) {
     const RangeRequest request = (liquid_.get()->*update)(*this);
     if (request.range > 0.0) set_interaction_range(request.range);
     if (!request.decide_again) return;
   }
+  throw RunError(
+      fmt::format("the liquid update at step {} asked for a wider pair list {} times "
+                  "over (range now {:.3g} m)",
+                  steps_ + 1, kMaxRounds, range_));
 }
 
 double liquid_volume(const ParticleStore& p, double volume_ratio) {

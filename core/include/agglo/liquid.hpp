@@ -85,7 +85,7 @@ PendularCheck pendular_check(const Simulation& sim);
 // What a liquid update asks of the stepper: a pair list reaching `range` (m; 0: the list as it
 // is), and, when `decide_again`, the same update called once more on the widened list before the
 // step goes on (the bonds are then decided on a list that holds every pair they may take).
-struct RangeRequest {
+struct [[nodiscard]] RangeRequest {
   double range = 0;
   bool decide_again = false;
 };

@@ -8,7 +8,9 @@
 //                                 shape_a and shape_b; vectorisable (no call, no branch);
 //   decay(x)                      f_c(h) / f_c(contact), in (0, 1];
 //   scalar_decay                  true when decay() does not vectorise (std::exp): the kernel
-//                                 then calls it only for the bridges that hold.
+//                                 then calls it only for the bridges that hold;
+//   force_per_radius(params)      |f_c| in contact over the pair's radius for equal spheres (N/m):
+//                                 the scale of the capillary forces (the relaxation's criterion).
 // The force in contact (h < 0) is the constants' contact_force; beyond the rupture distance it is
 // 0. Every law ruptures at eq. 3's h_max = (1 + theta/2) V_b^(1/3) (contact_law.hpp): the liquid
 // rules of SPEC §3 rest on it, and Willett's law takes it from Lian et al. (1993), where eq. 3

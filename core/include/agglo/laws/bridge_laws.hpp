@@ -2,6 +2,7 @@
 // The capillary bridge laws a run can choose (capillary.law). Adding one: a file beside these
 // (bridge.hpp says what it defines) and its name in the list below.
 #include <cstddef>
+#include <cstdlib>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -35,13 +36,15 @@ inline std::size_t bridge_law_index(std::string_view name) {
 }
 
 // Calls f(Law{}) with the law of index `law` (< kBridgeLawCount): the one runtime choice, made
-// outside the loops, which f runs for that law's type.
+// outside the loops, which f runs for that law's type. An index past the list is a programming
+// error (ContactParams checks the name): it aborts rather than leave the forces uncomputed.
 template <class F>
 void with_bridge_law(std::size_t law, F&& f) {
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    ((law == I ? (f(std::tuple_element_t<I, BridgeLaws>{}), true) : false) || ...);
+  const bool found = [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return ((law == I ? (f(std::tuple_element_t<I, BridgeLaws>{}), true) : false) || ...);
   }
   (std::make_index_sequence<kBridgeLawCount>{});
+  if (!found) std::abort();
 }
 
 }  // namespace agglo

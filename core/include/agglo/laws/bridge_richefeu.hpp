@@ -29,6 +29,7 @@ struct RichefeuBridge {
   }
   static double decay(double x) { return std::exp(x); }
   static constexpr bool scalar_decay = true;  // no vector exp gives std::exp's bits
+  static double force_per_radius(const ContactParams& c) { return c.kappa; }
 };
 
 }  // namespace agglo

@@ -5,7 +5,7 @@
 //   R_h = 2 R_i R_j / (R_i + R_j); -2 pi gamma_s cos(theta) R_h in contact.
 // Rupture at eq. 3's h_max (Lian et al. 1993), as every law (bridge.hpp).
 // Keys: capillary.surface_tension (gamma_s), capillary.contact_angle (theta); kappa and
-// lambda_prefactor are not read.
+// lambda_prefactor are not read (not even by the relaxation's criterion: force_per_radius).
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -31,6 +31,9 @@ struct WillettBridge {
   }
   static double decay(double s) { return 1.0 / (1.0 + 1.05 * s + 2.5 * s * s); }
   static constexpr bool scalar_decay = false;
+  static double force_per_radius(const ContactParams& c) {
+    return 2.0 * std::numbers::pi * c.surface_tension * std::cos(c.contact_angle);
+  }
 };
 
 }  // namespace agglo
