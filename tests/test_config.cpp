@@ -804,7 +804,9 @@ TEST(ConfigReference, EveryKeyHasItsDefaultRangeAndMeaning) {
     const std::string name = cells[0].substr(2, cells[0].size() - 3);
     // The default it shows is the one a run takes.
     const auto value = setting_text(Config{}, section + "." + name);
-    if (value) EXPECT_EQ(cells[1], " `" + *value + "`") << line;
+    if (value) {
+      EXPECT_EQ(cells[1], " `" + *value + "`") << line;
+    }
     ++keys;
   }
   EXPECT_GE(keys, 50u);

@@ -192,7 +192,9 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     EXPECT_GT(bonded, pairs.size() / 2);
     EXPECT_GT(stretched, 50u) << "bridges stretched within their rupture distance";
     EXPECT_GT(ruptured, 50u) << "bonds beyond their rupture distance";
-    if (c.viscosity > 0.0) EXPECT_GT(lubricated, bonded / 2) << "bonds with a lubrication force";
+    if (c.viscosity > 0.0) {
+      EXPECT_GT(lubricated, bonded / 2) << "bonds with a lubrication force";
+    }
   }
 }
 

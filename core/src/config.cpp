@@ -282,8 +282,8 @@ struct Key {
   // Left out of to_toml at its default value, so that the stage records (inputs.toml) written
   // before the key existed still match.
   bool omitted_at_default = false;
-  std::string allowed;   // the values it takes, as its errors say ("> 0 (N/m)")
-  std::string_view doc;  // one line: what it is (docs/config.md)
+  std::string allowed = {};   // the values it takes, as its errors say ("> 0 (N/m)")
+  std::string_view doc = {};  // one line: what it is (docs/config.md)
 };
 
 // The key with its one-line description.
