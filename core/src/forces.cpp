@@ -16,6 +16,15 @@ inline double pick(bool condition, double a, double b) {
   return condition ? a : b;
 }
 
+// The AVX2 and baseline clones of a function template (as of the plain kernels below). Clang
+// does not multiversion templates ("not yet supported"): its builds (the fuzz preset) take the
+// baseline, which gives the same bits.
+#if defined(__clang__)
+#define AGGLO_TEMPLATE_CLONES
+#else
+#define AGGLO_TEMPLATE_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 // Pairs per unit of work of the threaded kernels: small enough to share out evenly, large enough
 // for the vector loop inside.
 constexpr std::size_t kPairBlock = 512;
@@ -169,7 +178,7 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
 // where it does not vectorise (std::exp: no vector exp gives its bits) it is called only for the
 // stretched bridges, and everything else runs on every pair with selects.
 template <class Law>
-__attribute__((target_clones("avx2", "default"))) void capillary_forces_of_chunk(
+AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     std::size_t begin, std::size_t count, const double* __restrict bond_volume,
     const double* __restrict bridge_force, const double* __restrict shape_a,
     const double* __restrict shape_b, const double* __restrict gap, const double* __restrict nx,
