@@ -5,14 +5,17 @@
 //     gives every particle a seeded velocity uniform in +-speed per component and writes the set
 //     as a LAMMPS data file (the one input both codes read, so they start from the same bits);
 //   agglo-workload run --data W.data --steps N
-//     runs N steps of the linear spring-dashpot law with tangential history inside six static
-//     walls on the data file's box, and prints one JSON line with the timing of the stepping
+//     runs N steps of the linear spring-dashpot law with tangential history (or, with --model
+//     hertz, Hertz's normal force and Mindlin's tangential stiffness) inside six static walls on
+//     the data file's box, and prints one JSON line with the timing of the stepping
 //     alone (set-up excluded, as LAMMPS's "Loop time" excludes it); on request it dumps the forces
-//     at step 0, per particle and per contact, and the state after K steps, at full precision.
+//     at step 0, per particle and per contact, and the state (with the forces) after K steps, at
+//     full precision.
 //
 // The damping is given as a ratio zeta, per pair gamma = 2 zeta sqrt(k_n m*) (m* the particle's
 // mass at a wall), for the normal and the tangential dashpot alike (SPEC §2, damping = "ratio");
-// zeta = 0 turns both off.
+// zeta = 0 turns both off. Under Hertz and Mindlin the dashpots are constant (damping =
+// "viscous"): --gamma, normal and tangential.
 #include <algorithm>
 #include <chrono>
 #include <numbers>
@@ -28,6 +31,7 @@
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/random.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
@@ -53,8 +57,11 @@ struct RunOptions {
   double friction = 0.5;
   std::optional<double> wall_friction;  // default: friction
   double damping_ratio = 0.5;
-  double dt = 1e-9;            // (s)
-  std::optional<double> skin;  // (m); default Simulation::default_skin
+  std::string model = "linear";                        // or "hertz": Hertz and Mindlin
+  double youngs_modulus = 7e10, poisson_ratio = 0.25;  // (Pa), of Hertz and Mindlin
+  double gamma = 0.0;                                  // their dashpots (N s/m)
+  double dt = 1e-9;                                    // (s)
+  std::optional<double> skin;                          // (m); default Simulation::default_skin
   std::string dump_forces, dump_contacts, dump_state;
   std::uint64_t dump_after = 0;
 };
@@ -80,7 +87,14 @@ ContactParams contact_params(const RunOptions& o) {
   c.k_n = o.k_n;
   c.k_t = o.k_t;
   c.friction = o.friction;
-  if (o.damping_ratio > 0.0) {
+  if (o.model == "hertz") {
+    c.normal_law = law_index<NormalLaws>("hertz");
+    c.tangential_law = law_index<TangentialLaws>("mindlin");
+    c.youngs_modulus = o.youngs_modulus;
+    c.poisson_ratio = o.poisson_ratio;
+    c.damping = DampingMode::viscous;
+    c.gamma_n = c.gamma_t = o.gamma;
+  } else if (o.damping_ratio > 0.0) {
     c.damping = DampingMode::ratio;
     c.damping_ratio = o.damping_ratio;
   } else {
@@ -150,12 +164,13 @@ void dump_contacts(const std::string& path, const Simulation& sim) {
 
 void dump_state(const std::string& path, const ParticleStore& p) {
   io::write_file_atomically(path, [&](std::ostream& out) {
-    out << "# id x y z vx vy vz wx wy wz\n";
+    out << "# id x y z vx vy vz wx wy wz fx fy fz tx ty tz\n";
     for (std::size_t i = 0; i < p.size(); ++i)
       out << fmt::format(
-          "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
-          "{:.17g}\n",
-          p.id[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]);
+          "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
+          "{:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n",
+          p.id[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i],
+          p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i]);
   });
 }
 
@@ -252,6 +267,15 @@ int main(int argc, char** argv) {
   r->add_option("--wall-friction", ro.wall_friction, "wall friction (default: --friction)");
   r->add_option("--damping-ratio", ro.damping_ratio,
                 "zeta of gamma = 2 zeta sqrt(k_n m*), normal and tangential; 0: no dashpots")
+      ->capture_default_str();
+  r->add_option("--model", ro.model,
+                "\"linear\": the paper's springs; \"hertz\": Hertz and Mindlin, constant dashpots")
+      ->check(CLI::IsMember({"linear", "hertz"}))
+      ->capture_default_str();
+  r->add_option("--youngs-modulus", ro.youngs_modulus, "E of --model hertz (Pa)")
+      ->capture_default_str();
+  r->add_option("--poisson-ratio", ro.poisson_ratio, "nu of --model hertz")->capture_default_str();
+  r->add_option("--gamma", ro.gamma, "the dashpots of --model hertz, normal and tangential (N s/m)")
       ->capture_default_str();
   r->add_option("--dt", ro.dt, "time step (s)")->capture_default_str();
   r->add_option("--skin", ro.skin,

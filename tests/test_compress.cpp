@@ -21,6 +21,7 @@
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/peak.hpp"
 #include "scenes.hpp"
 
@@ -189,17 +190,33 @@ TEST(PeakDetection, SmoothingIsACentredAverage) {
   EXPECT_DOUBLE_EQ(s[4], 0.0);
 }
 
-// Under each bridge law, and with the bridges' viscosity: both travel in the checkpoint (a resumed
-// run under the paper's law, or without viscosity, would part from the run at once).
+// Under each bridge law, with the bridges' viscosity, and under Hertz and Mindlin: each travels in
+// the checkpoint (a resumed run under the paper's laws, or without viscosity, would part from the
+// run at once).
 TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   std::vector<std::string> last_rows;
-  const std::pair<std::string, double> models[] = {
-      {"richefeu", 0.0}, {"willett", 0.0}, {"richefeu", 1e-3}};
-  for (const auto& [law, viscosity] : models) {
-    SCOPED_TRACE(law + " viscosity " + std::to_string(viscosity));
+  struct Model {
+    std::string law;
+    double viscosity;
+    bool hertz_mindlin;
+  };
+  const Model models[] = {{"richefeu", 0.0, false},
+                          {"willett", 0.0, false},
+                          {"richefeu", 1e-3, false},
+                          {"richefeu", 0.0, true}};
+  for (const auto& [law, viscosity, hertz_mindlin] : models) {
+    SCOPED_TRACE(law + " viscosity " + std::to_string(viscosity) +
+                 (hertz_mindlin ? " hertz mindlin" : ""));
     Config c = small_config();
     c.capillary.law = law;
     c.capillary.viscosity = viscosity;
+    if (hertz_mindlin) {
+      c.contact.normal = "hertz";
+      c.contact.tangential = "mindlin";
+      c.contact.damping = DampingMode::viscous;
+      c.contact.youngs_modulus = 1e9;  // a softer material: a step not far below the springs'
+      c.run.dt = std::nullopt;
+    }
     c.compress.platen_speed = 0.05;
     c.compress.strain_max = 0.01;
     CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
@@ -222,6 +239,7 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   }
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
   EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
+  EXPECT_NE(last_rows[0], last_rows[3]) << "Hertz and Mindlin change nothing";
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
@@ -250,6 +268,11 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   EXPECT_EQ(willett.bridge_law, bridge_law_index("willett"));
   EXPECT_EQ(willett.viscosity, 1e-3);
   EXPECT_EQ(willett.surface_tension, 0.072);
+  // Both from before the contact laws: the paper's springs.
+  for (const ContactParams& c : {old, willett}) {
+    EXPECT_EQ(c.normal_law, law_index<NormalLaws>("linear"));
+    EXPECT_EQ(c.tangential_law, law_index<TangentialLaws>("linear"));
+  }
 }
 
 class DamagedCheckpoint : public ::testing::Test {

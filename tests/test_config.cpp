@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "agglo/config.hpp"
+#include "agglo/contact_params.hpp"
 #include "agglo/errors.hpp"
 #include "cli.hpp"
 
@@ -252,7 +253,8 @@ TEST_F(ConfigFiles, ErrorsInFilesNameFileAndLine) {
 TEST(ConfigErrors, UnknownKeyListsTheKnownOnes) {
   const std::string msg = parse_error("[contact]\nk_n = 1000\nk_nn = 5\n");
   EXPECT_NE(msg.find("config.toml:3: unknown key 'contact.k_nn' (known keys of [contact]: k_n, "
-                     "k_t, gamma_n, gamma_t, friction, damping, damping_ratio)"),
+                     "k_t, gamma_n, gamma_t, friction, damping, damping_ratio, normal, tangential, "
+                     "youngs_modulus, poisson_ratio)"),
             std::string::npos)
       << msg;
 }
@@ -345,6 +347,43 @@ TEST(ConfigErrors, BadBridgeLawOrViscosity) {
   EXPECT_NE(viscosity.find("capillary.viscosity = -0.001: must be >= 0 (Pa s)"), std::string::npos)
       << viscosity;
   EXPECT_EQ(to_toml(Config{}).find("viscosity"), std::string::npos);
+}
+
+TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
+  const std::string normal = parse_error("[contact]\nnormal = \"hooke\"\n");
+  EXPECT_NE(normal.find("config.toml:2: contact.normal = \"hooke\": must be one of \"linear\", "
+                        "\"hertz\""),
+            std::string::npos)
+      << normal;
+  EXPECT_NE(set_error("contact.tangential=cattaneo")
+                .find("--set contact.tangential=cattaneo: must be one of \"linear\", \"mindlin\""),
+            std::string::npos);
+  EXPECT_NE(set_error("contact.poisson_ratio=0.5").find("must be in [0, 0.5)"), std::string::npos);
+  EXPECT_NE(set_error("contact.youngs_modulus=0").find("must be > 0 (Pa)"), std::string::npos);
+  // The damping modes but "viscous" are defined through k_n and k_t.
+  const std::string capped = parse_error(
+      "[contact]\nnormal = \"hertz\"\ntangential = \"mindlin\"\ndamping = \"capped\"\n");
+  EXPECT_NE(capped.find("contact.damping = \"capped\" is defined through the linear springs"),
+            std::string::npos)
+      << capped;
+  EXPECT_NE(capped.find("use contact.damping = \"viscous\""), std::string::npos) << capped;
+  const Config hertz = load_config(
+      {}, {"contact.normal=hertz", "contact.tangential=mindlin", "contact.damping=viscous",
+           "contact.youngs_modulus=1e9", "contact.poisson_ratio=0.3"});
+  EXPECT_EQ(hertz.contact.normal, "hertz");
+  EXPECT_EQ(hertz.contact.tangential, "mindlin");
+  EXPECT_EQ(hertz.contact.youngs_modulus, 1e9);
+  EXPECT_EQ(hertz.contact.poisson_ratio, 0.3);
+  EXPECT_EQ(parse_config(to_toml(hertz), "resolved"), hertz);
+  // Left out of the resolved configuration at their defaults: records written before the laws
+  // existed still match.
+  for (const char* key : {"normal =", "tangential =", "youngs_modulus", "poisson_ratio"})
+    EXPECT_EQ(to_toml(Config{}).find(key), std::string::npos) << key;
+  // A Config built in code is checked where the run takes it.
+  Config bad;
+  bad.contact.normal = "hertz";
+  bad.contact.damping = DampingMode::ratio;
+  EXPECT_THROW(ContactParams{bad}, InputError);
 }
 
 TEST(ConfigErrors, BadDtString) {

@@ -15,6 +15,8 @@
 #include "agglo/forces.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/random.hpp"
 #include "scenes.hpp"
@@ -70,9 +72,17 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
   const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
   const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
-  const double fe = normal_elastic(c.k_n, h), fd = normal_damping(gn, vn, h);
+  // The normal and tangential laws through their scalar form (laws/contact.hpp).
+  ContactForceOfLaws law{};
+  with_contact_laws(c.normal_law, c.tangential_law,
+                    [&]<class Normal, class Tangential>(Normal, Tangential) {
+                      const double r_eff = effective_radius(ri, rj);
+                      law = contact_force<Normal, Tangential>(c, Normal::constant(c, r_eff),
+                                                              Tangential::constant(c, r_eff), h);
+                    });
+  const double fe = law.elastic, fd = normal_damping(gn, vn, h);
   const Vec3 trial = spring_onto_tangent_plane(spring, n) + spring_dt * vt;
-  const TangentialForce t = tangential_force(c.k_t, gt, c.friction, fe + fd, trial, vt);
+  const TangentialForce t = tangential_force(law.stiffness, gt, c.friction, fe + fd, trial, vt);
   r.spring = t.spring;
   r.sliding = t.sliding;
   // The contact part first, then the bridge's pull along n (capillary_forces_of_chunk in
@@ -89,12 +99,16 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   return r;
 }
 
-// Dry, or wet under the bridge law of this name (with "+viscosity": and the bridges' lubrication).
+// "dry", or wet under the bridge law of this name; with "+viscosity": and the bridges'
+// lubrication; with "+hertz", "+mindlin": under those contact laws (laws/contact_laws.hpp).
 class PairKernel : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
-  const bool wet = GetParam() != "dry";
   const std::string law = GetParam().substr(0, GetParam().find('+'));
+  const bool wet = law != "dry";
+  const auto with = [&](const std::string& part) {
+    return GetParam().find("+" + part) != std::string::npos;
+  };
   // Polydisperse, overlapping, spinning: about half the listed pairs touch.
   ParticleStore p = test::jittered_cluster(9, 4.6e-6, 5e-6, 0.05, 0.3, 11);
   ContactParams c;
@@ -103,8 +117,18 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   c.damping_ratio = 0.7;
   c.contact_angle = 0.2;
   if (wet) c.bridge_law = bridge_law_index(law);
-  if (GetParam().ends_with("+viscosity")) c.viscosity = 1e-3;
+  if (with("viscosity")) c.viscosity = 1e-3;
+  if (with("hertz")) c.normal_law = law_index<NormalLaws>("hertz");
+  if (with("mindlin")) c.tangential_law = law_index<TangentialLaws>("mindlin");
+  // Hertz and Mindlin take constant dashpots (contact_laws_problem()); 5e-6 N s/m keeps the
+  // dashpot below the springs here, so contacts slide and stick both.
+  if (with("hertz") || with("mindlin")) {
+    c.damping = DampingMode::viscous;
+    c.gamma_n = c.gamma_t = 5e-6;
+  }
   ASSERT_LT(c.bridge_law, kBridgeLawCount);
+  ASSERT_LT(c.normal_law, std::tuple_size_v<NormalLaws>);
+  ASSERT_LT(c.tangential_law, std::tuple_size_v<TangentialLaws>);
   PairList pairs;
   pairs.build(p, 1e-6, 0.2 * p.min_radius());
   PairCoefficients coefficients;
@@ -198,12 +222,17 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   }
 }
 
-// Dry, every listed bridge law, and the paper's law with the bridges' viscosity.
+// Dry, every listed bridge law, the paper's law with the bridges' viscosity, and each contact
+// law beside the paper's springs, dry and wet.
 std::vector<std::string> kernel_cases() {
   std::vector<std::string> cases{"dry"};
   for (const std::string& law : bridge_law_names())
     cases.push_back(law);
   cases.push_back("richefeu+viscosity");
+  for (const char* laws : {"+hertz", "+mindlin", "+hertz+mindlin"}) {
+    cases.push_back(std::string("dry") + laws);
+    cases.push_back(std::string("richefeu") + laws);
+  }
   return cases;
 }
 

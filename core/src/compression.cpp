@@ -11,6 +11,7 @@
 #include "agglo/granule.hpp"
 #include "agglo/io/binary.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/peak.hpp"
 #include "agglo/stress.hpp"
@@ -129,7 +130,11 @@ void CompressionTest::derive(const Config& config) {
   with_bridge_law(params.bridge_law,
                   [&]<class Law>(Law) { force_per_radius = Law::force_per_radius(params); });
   const double kappa_r = force_per_radius * mean_radius_;
-  relax_energy_ = kRelaxEnergyFraction * kappa_r * kappa_r / (2.0 * config.contact.k_n);
+  // The elastic energy of a contact between two spheres of the mean radius that carries it.
+  with_law<NormalLaws>(params.normal_law, [&]<class Normal>(Normal) {
+    relax_energy_ =
+        Normal::energy_at_force(params, 0.5 * mean_radius_, kappa_r, kRelaxEnergyFraction);
+  });
   relax_steps_max_ = static_cast<std::uint64_t>(std::ceil(config.compress.relax_time / limits_.dt));
   sigma_c_number_ = config.capillary.surface_tension / mean_radius_;
   sigma_c_volume_ = config.capillary.surface_tension / volume_mean_radius_;

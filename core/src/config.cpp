@@ -21,6 +21,7 @@
 
 #include "agglo/errors.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_laws.hpp"
 
 namespace agglo {
 namespace {
@@ -484,23 +485,32 @@ Key spring_safety_key() {
   return key;
 }
 
-// capillary.law: one of the bridge laws' names (laws/bridge_laws.hpp). Added after studies were
-// run, so left out of to_toml at its default.
-Key bridge_law_key() {
-  Key key{"law",
-          [](Config& c, const toml::node& n, const Source& s) {
-            const std::string name = read_string(n, s);
-            if (bridge_law_index(name) == kBridgeLawCount) {
-              std::string allowed;
-              for (const std::string& law : bridge_law_names())
-                allowed += (allowed.empty() ? "" : ", ") + quote(law);
-              fail(s, fmt::format("must be one of {}", allowed));
-            }
-            c.capillary.law = name;
-          },
-          [](const Config& c) -> std::optional<std::string> { return quote(c.capillary.law); }};
-  for (const std::string& law : bridge_law_names())
-    key.allowed += (key.allowed.empty() ? "one of " : ", ") + quote(law);
+// A law's name, one of List's (laws/law_list.hpp: capillary.law, contact.normal,
+// contact.tangential). Added after studies were run, so left out of to_toml at its default.
+template <class List, class S>
+Key law_key(std::string_view name, S Config::*section, std::string S::*field) {
+  std::string allowed;
+  for (const std::string& law : law_names<List>())
+    allowed += (allowed.empty() ? "" : ", ") + quote(law);
+  Key key{
+      name,
+      [=](Config& c, const toml::node& n, const Source& s) {
+        const std::string law = read_string(n, s);
+        if (law_index<List>(law) == std::tuple_size_v<List>)
+          fail(s, fmt::format("must be one of {}", allowed));
+        (c.*section).*field = law;
+      },
+      [=](const Config& c) -> std::optional<std::string> { return quote((c.*section).*field); }};
+  key.allowed = "one of " + allowed;
+  key.omitted_at_default = true;
+  return key;
+}
+
+// Young's modulus and Poisson's ratio: read by the Hertz and Mindlin laws only, added after
+// studies were run, so left out of to_toml at their defaults.
+Key elastic_constant_key(std::string_view name, double ContactConfig::*field, Range range,
+                         std::string_view unit) {
+  Key key = real_key(name, &Config::contact, field, range, unit);
   key.omitted_at_default = true;
   return key;
 }
@@ -538,9 +548,19 @@ std::vector<Section> make_schema() {
         doc(choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
             "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2)"),
         doc(real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, ""),
-            "zeta of damping = \"ratio\", or the cap zeta_cap of the capped modes")}},
+            "zeta of damping = \"ratio\", or the cap zeta_cap of the capped modes"),
+        doc(law_key<NormalLaws>("normal", &C::contact, &ContactConfig::normal),
+            "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; SPEC "
+            "§2, \"Other laws\")"),
+        doc(law_key<TangentialLaws>("tangential", &C::contact, &ContactConfig::tangential),
+            "the tangential stiffness: the paper's constant k_t, or Mindlin's 8 G* a"),
+        doc(elastic_constant_key("youngs_modulus", &ContactConfig::youngs_modulus, positive, "Pa"),
+            "Young's modulus E of the particles (and walls) for Hertz and Mindlin"),
+        doc(elastic_constant_key("poisson_ratio", &ContactConfig::poisson_ratio,
+                                 Range{0.0, 0.5, false, true, "in [0, 0.5)"}, ""),
+            "Poisson's ratio nu for Hertz and Mindlin")}},
       {"capillary",
-       {doc(bridge_law_key(),
+       {doc(law_key<BridgeLaws>("law", &C::capillary, &CapillaryConfig::law),
             "the capillary bridge's force law: the paper's (eq. 2-4) or Willett et al.'s"),
         doc(optional_real_key("kappa", &C::capillary, &CapillaryConfig::kappa, non_negative, "N/m",
                               false),
@@ -806,6 +826,8 @@ void apply_override(Config& config, const std::string& text) {
 
 // The checks that involve more than one key, once every file and override is applied.
 void finish(Config& config) {
+  const std::string laws = contact_laws_problem(config.contact);
+  if (!laws.empty()) throw InputError(laws);
   LiquidConfig& l = config.liquid;
   const bool ratio_given = !std::isnan(l.volume_ratio);
   if (!ratio_given) l.volume_ratio = LiquidConfig{}.volume_ratio;
@@ -905,6 +927,17 @@ void apply_variant(Config& config, const std::string& item, const std::string& s
     if (!why.empty()) throw InputError(fmt::format("{}: {} cannot vary: {}", subject, key, why));
     apply_override(config, key + "=" + value, fmt::format("{} ({})", subject, key));
   }
+}
+
+std::string contact_laws_problem(const ContactConfig& c) {
+  const bool linear = c.normal == LinearNormal::name && c.tangential == LinearTangential::name;
+  if (linear || c.damping == DampingMode::viscous) return {};
+  return fmt::format(
+      "contact.damping = \"{}\" is defined through the linear springs (2 zeta sqrt(k m*) with "
+      "k_n and k_t) and cannot go with contact.normal = \"{}\", contact.tangential = \"{}\": use "
+      "contact.damping = \"viscous\" (the constant gamma_n and gamma_t, LAMMPS's \"damping "
+      "velocity\")",
+      to_string(c.damping), c.normal, c.tangential);
 }
 
 double CapillaryConfig::kappa_value() const {

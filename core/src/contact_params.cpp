@@ -2,6 +2,7 @@
 
 #include "agglo/errors.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_laws.hpp"
 
 namespace agglo {
 
@@ -13,6 +14,10 @@ ContactParams::ContactParams(const Config& c)
       friction(c.contact.friction),
       damping(c.contact.damping),
       damping_ratio(c.contact.damping_ratio),
+      normal_law(law_index<NormalLaws>(c.contact.normal)),
+      tangential_law(law_index<TangentialLaws>(c.contact.tangential)),
+      youngs_modulus(c.contact.youngs_modulus),
+      poisson_ratio(c.contact.poisson_ratio),
       bridge_law(bridge_law_index(c.capillary.law)),
       kappa(c.capillary.kappa_value()),
       surface_tension(c.capillary.surface_tension),
@@ -22,6 +27,12 @@ ContactParams::ContactParams(const Config& c)
   // load_config refuses an unknown law; a Config built in code may still hold one.
   if (bridge_law == kBridgeLawCount)
     throw InputError("capillary.law: no bridge law \"" + c.capillary.law + "\"");
+  if (normal_law == std::tuple_size_v<NormalLaws>)
+    throw InputError("contact.normal: no normal law \"" + c.contact.normal + "\"");
+  if (tangential_law == std::tuple_size_v<TangentialLaws>)
+    throw InputError("contact.tangential: no tangential law \"" + c.contact.tangential + "\"");
+  const std::string problem = contact_laws_problem(c.contact);
+  if (!problem.empty()) throw InputError(problem);
 }
 
 }  // namespace agglo

@@ -4,6 +4,8 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/reduce.hpp"
 
@@ -50,6 +52,7 @@ struct ChunkScratch {
   alignas(64) double vtx[kChunkPairs], vty[kChunkPairs], vtz[kChunkPairs];              // v_t (m/s)
   alignas(64) double trial_x[kChunkPairs], trial_y[kChunkPairs], trial_z[kChunkPairs];  // f_t*
   alignas(64) double limit[kChunkPairs];      // the Coulomb threshold mu max(0, f_e + f_d) (N)
+  alignas(64) double k_t[kChunkPairs];        // the tangential law's stiffness, where it varies
   alignas(64) double magnitude[kChunkPairs];  // |f_t*| (N)
 };
 
@@ -70,18 +73,23 @@ struct ChunkScratch {
 // the list) select zeros, so the loops vectorise. Each select keeps the bits of the branchy form
 // (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root of a
 // lane that is then thrown away may give inf or NaN, never a trap.
-__attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
+//
+// Normal and Tangential are the contact laws (laws/contact.hpp); their per-pair constants are
+// read only where a law has them (the arrays are empty otherwise).
+template <class Normal, class Tangential>
+AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
     std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
     const double* __restrict x, const double* __restrict y, const double* __restrict z,
     const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
     const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
     const double* __restrict radius, const double* __restrict gamma_n,
-    const double* __restrict gamma_t, double* __restrict spring_x, double* __restrict spring_y,
-    double* __restrict spring_z, double* __restrict fx, double* __restrict fy,
-    double* __restrict fz, double* __restrict nx, double* __restrict ny, double* __restrict nz,
-    double* __restrict tx, double* __restrict ty, double* __restrict tz, double* __restrict normal,
-    double* __restrict capillary, double* __restrict gap, std::int64_t* __restrict sliding,
-    double k_n, double k_t, double friction, double spring_dt) {
+    const double* __restrict gamma_t, const double* __restrict normal_constant,
+    const double* __restrict tangential_constant, double* __restrict spring_x,
+    double* __restrict spring_y, double* __restrict spring_z, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz, double* __restrict nx, double* __restrict ny,
+    double* __restrict nz, double* __restrict tx, double* __restrict ty, double* __restrict tz,
+    double* __restrict normal, double* __restrict capillary, double* __restrict gap,
+    std::int64_t* __restrict sliding, double k_n, double k_t, double friction, double spring_dt) {
   ChunkScratch s;
   // Pass 1: n, h and the velocity of j relative to i at the contact point (SPEC §1).
   for (std::size_t k = 0; k < count; ++k) {
@@ -113,7 +121,14 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
     const bool touching = h < 0.0;
     const Vec3 vt{s.vtx[k], s.vty[k], s.vtz[k]};
     const double gn = gamma_n[q], gt = gamma_t[q];
-    const double fe = pick(touching, -k_n * h, 0.0);
+    double root = 0.0, nc = 0.0,
+           tc = 0.0;  // sqrt(-h) and the laws' constants, where they read them
+    if constexpr (Normal::needs_root || Tangential::needs_root)
+      root = std::sqrt(pick(touching, -h, 0.0));
+    if constexpr (Normal::per_pair) nc = normal_constant[q];
+    if constexpr (Tangential::per_pair) tc = tangential_constant[q];
+    const double fe = pick(touching, Normal::elastic(k_n, nc, h, root), 0.0);
+    const double kt = Tangential::stiffness(k_t, tc, root);
     // Apart this is -gn * 0 = -0, which fe + fd turns into +0 (fe is +0): the bits of 0. The
     // select goes on v_n, not on the product, so the load of gn is not a conditional one.
     const double fd = -gn * pick(touching, s.vn[k], 0.0);
@@ -125,7 +140,7 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
     const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
                       pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
                       pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
-    const Vec3 trial = -(k_t * spring + gt * vt);
+    const Vec3 trial = -(kt * spring + gt * vt);
     const double pressing = fe + fd;
     // The liquid bridge's pull, f_c, is added by capillary_forces_of_chunk().
     normal[q] = pressing;
@@ -138,6 +153,7 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
     s.trial_z[k] = trial.z;
     s.limit[k] = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
     s.magnitude[k] = norm(trial);
+    if constexpr (Tangential::per_pair) s.k_t[k] = kt;
   }
   // Pass 3: the Coulomb test, the spring's reset, the force on j and the torque lever n x f_t.
   for (std::size_t k = 0; k < count; ++k) {
@@ -149,9 +165,11 @@ __attribute__((target_clones("avx2", "default"))) void contact_forces_of_chunk(
     const Vec3 spring{spring_x[q], spring_y[q], spring_z[q]};
     const Vec3 trial{s.trial_x[k], s.trial_y[k], s.trial_z[k]};
     const double limit = s.limit[k], magnitude = s.magnitude[k];
+    double kt = k_t;
+    if constexpr (Tangential::per_pair) kt = s.k_t[k];  // 0 apart: a reset thrown away below
     const bool slides = !(magnitude <= limit);
     const Vec3 cut = (limit / magnitude) * trial;
-    const Vec3 reset = (-1.0 / k_t) * (cut + gt * vt);
+    const Vec3 reset = (-1.0 / kt) * (cut + gt * vt);
     const Vec3 ft{pick(touching, pick(slides, cut.x, trial.x), 0.0),
                   pick(touching, pick(slides, cut.y, trial.y), 0.0),
                   pick(touching, pick(slides, cut.z, trial.z), 0.0)};
@@ -253,8 +271,9 @@ __attribute__((target_clones("avx2", "default"))) void lubrication_forces_of_chu
   }
 }
 
-// The contact forces of pairs [begin, end), kChunkPairs at a time, under the bridge law `Law`.
-template <class Law>
+// The contact forces of pairs [begin, end), kChunkPairs at a time, under the contact laws and the
+// bridge law `Law`.
+template <class Normal, class Tangential, class Law>
 void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
                              const PairList& pairs, const PairCoefficients& coeff, PairState& state,
                              const ContactParams& c, double spring_dt, PairForces& out) {
@@ -263,12 +282,13 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
   alignas(64) std::int64_t sliding[kChunkPairs];
   for (std::size_t from = begin; from < end; from += kChunkPairs) {
     const std::size_t count = std::min(end - from, kChunkPairs);
-    contact_forces_of_chunk(
+    contact_forces_of_chunk<Normal, Tangential>(
         from, count, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
         p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), state.spring_x.data(),
-        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
-        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), coeff.normal_constant.data(),
+        coeff.tangential_constant.data(), state.spring_x.data(), state.spring_y.data(),
+        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
+        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
         out.normal.data(), out.capillary.data(), out.gap.data(), sliding, c.k_n, c.k_t, c.friction,
         spring_dt);
     for (std::size_t k = 0; k < count; ++k)
@@ -294,14 +314,18 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
                          double spring_dt, PairForces& out) {
   const std::size_t np = pairs.size();
   const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
-  // The bridge law chosen once, outside the loop; each thread of the team chooses the same.
-  with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
+  // The laws chosen once, outside the loop; each thread of the team chooses the same.
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
 #pragma omp for schedule(static)
-    for (std::size_t b = 0; b < blocks; ++b) {
-      const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
-      contact_forces_of_block<Law>(begin, end, p, pairs, coeff, state, c, spring_dt, out);
-    }
-  });
+          for (std::size_t b = 0; b < blocks; ++b) {
+            const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
+            contact_forces_of_block<Normal, Tangential, Law>(begin, end, p, pairs, coeff, state, c,
+                                                             spring_dt, out);
+          }
+        });
+      });
 }
 
 void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {
@@ -374,10 +398,13 @@ void update_wall_candidates(const ParticleStore& p, const PairList& pairs,
   }
 }
 
-void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
-                     std::vector<WallContacts>& contacts,
-                     const std::vector<WallCandidates>& candidates, const ContactParams& c,
-                     double spring_dt) {
+namespace {
+
+template <class Normal, class Tangential>
+void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
+                             std::vector<WallContacts>& contacts,
+                             const std::vector<WallCandidates>& candidates, const ContactParams& c,
+                             double spring_dt) {
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const PlanarWall& wall = walls[w];
     WallContacts& wc = contacts[w];
@@ -404,11 +431,15 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       const double m = 1.0 / p.inv_mass[i];
       const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m);
       const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m);
-      const double fe = normal_elastic(c.k_n, h);
+      // A wall is a sphere of infinite radius, of the particles' material: R* = r.
+      const ContactForceOfLaws law = contact_force<Normal, Tangential>(
+          c, Normal::constant(c, r), Tangential::constant(c, r), h);
+      const double fe = law.elastic;
       const double fd = normal_damping(gn, vn, h);
       const Vec3 old{wc.spring_x[i], wc.spring_y[i], wc.spring_z[i]};
       const Vec3 spring = spring_onto_tangent_plane(old, nw) + spring_dt * vt;
-      const TangentialForce t = tangential_force(c.k_t, gt, wall.friction, fe + fd, spring, vt);
+      const TangentialForce t =
+          tangential_force(law.stiffness, gt, wall.friction, fe + fd, spring, vt);
       wc.spring_x[i] = t.spring.x;
       wc.spring_y[i] = t.spring.y;
       wc.spring_z[i] = t.spring.z;
@@ -425,6 +456,18 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       p.tz[i] += torque.z;
     }
   }
+}
+
+}  // namespace
+
+void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
+                     std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates, const ContactParams& c,
+                     double spring_dt) {
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        add_wall_forces_of_laws<Normal, Tangential>(p, walls, contacts, candidates, c, spring_dt);
+      });
   // Each wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle order:
   // the particles off a list hold zeros, which change no sum, so this is the sum over every
   // particle, bit for bit, for any thread count. One thread, after every wall's loop (one barrier

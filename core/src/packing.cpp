@@ -13,6 +13,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/fire.hpp"
 #include "agglo/geometry.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/overlap.hpp"
 #include "agglo/reduce.hpp"
@@ -332,6 +333,11 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   ContactParams contact = ContactParams::from(config);
   contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated,
   contact.viscosity = 0.0;                  // so no bridge and no lubrication either
+  // A packing is a geometry: it is made with the paper's springs whatever contact laws the
+  // compression takes (contact.normal, contact.tangential), so that every law crushes the same
+  // granules.
+  contact.normal_law = law_index<NormalLaws>(LinearNormal::name);
+  contact.tangential_law = law_index<TangentialLaws>(LinearTangential::name);
   const ParticleStore& p0 = placement.particles;
   // Frictionless (walls too): the tangential law carries no force whatever k_t and gamma_t are,
   // so the time-step check (which counts the tangential channel whatever the friction, for the

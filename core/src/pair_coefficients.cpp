@@ -6,6 +6,8 @@
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_laws.hpp"
 
 namespace agglo {
 
@@ -30,6 +32,19 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
       bridge_shape_b[q] = b.shape_b;
     }
   });
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        normal_constant.resize(Normal::per_pair ? np : 0);
+        tangential_constant.resize(Tangential::per_pair ? np : 0);
+        if (!Normal::per_pair && !Tangential::per_pair) return;
+#pragma omp parallel for schedule(static)
+        for (std::size_t q = 0; q < np; ++q) {
+          const double r_eff = effective_radius(p.radius[first[q]], p.radius[second[q]]);
+          if constexpr (Normal::per_pair) normal_constant[q] = Normal::constant(c, r_eff);
+          if constexpr (Tangential::per_pair)
+            tangential_constant[q] = Tangential::constant(c, r_eff);
+        }
+      });
   const bool viscous = c.viscosity > 0.0;
   lubrication.resize(viscous ? np : 0);
   lubrication_gap.resize(viscous ? np : 0);

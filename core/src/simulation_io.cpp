@@ -10,15 +10,18 @@
 
 #include "agglo/io/binary.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/stepper.hpp"
 
 namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d33;  // "ASM3"
-// Written before the bridge law, gamma_s and eta were saved: read as the paper's law (the only
-// one then), without viscosity.
+constexpr std::uint32_t kStateTag = 0x41534d34;  // "ASM4"
+// Written before the normal and tangential laws were saved: read as the paper's springs.
+constexpr std::uint32_t kStateTagLinearOnly = 0x41534d33;  // "ASM3"
+// Written before the bridge law, gamma_s and eta were saved as well: read as the paper's law
+// (the only one then), without viscosity.
 constexpr std::uint32_t kStateTagRichefeuOnly = 0x41534d32;  // "ASM2"
 
 template <class F>
@@ -50,8 +53,14 @@ void put_params(io::BinaryWriter& w, const ContactParams& c) {
   w.put(static_cast<std::uint8_t>(c.bridge_law));
   w.put(c.surface_tension);
   w.put(c.viscosity);
+  w.put(static_cast<std::uint8_t>(c.normal_law));
+  w.put(static_cast<std::uint8_t>(c.tangential_law));
+  w.put(c.youngs_modulus);
+  w.put(c.poisson_ratio);
 }
-ContactParams get_params(io::BinaryReader& r, bool with_bridge_law) {
+ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
+  const bool with_bridge_law = tag != kStateTagRichefeuOnly;
+  const bool with_contact_laws = tag == kStateTag;
   ContactParams c;
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
                     &c.contact_angle, &c.lambda_prefactor}) {
@@ -71,6 +80,19 @@ ContactParams get_params(io::BinaryReader& r, bool with_bridge_law) {
     c.viscosity = r.get<double>();
     if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0 &&
           std::isfinite(c.viscosity) && c.viscosity >= 0))
+      throw InputError(r.origin() + ": damaged (contact law)");
+  }
+  c.normal_law = c.tangential_law = 0;
+  if (with_contact_laws) {
+    c.normal_law = r.get<std::uint8_t>();
+    c.tangential_law = r.get<std::uint8_t>();
+    if (c.normal_law >= std::tuple_size_v<NormalLaws> ||
+        c.tangential_law >= std::tuple_size_v<TangentialLaws>)
+      throw InputError(r.origin() + ": damaged (contact law)");
+    c.youngs_modulus = r.get<double>();
+    c.poisson_ratio = r.get<double>();
+    if (!(std::isfinite(c.youngs_modulus) && c.youngs_modulus > 0 && c.poisson_ratio >= 0 &&
+          c.poisson_ratio < 0.5))
       throw InputError(r.origin() + ": damaged (contact law)");
   }
   return c;
@@ -165,7 +187,7 @@ struct SimulationCodec {
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
     const auto tag = r.get<std::uint32_t>();
-    if (tag != kStateTag && tag != kStateTagRichefeuOnly)
+    if (tag != kStateTag && tag != kStateTagLinearOnly && tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
     ParticleStore p;
     each_field(p, [&](auto& v) { r.get_vector(v); });
@@ -181,7 +203,7 @@ struct SimulationCodec {
                 all_at_least(p.inv_inertia, std::numeric_limits<double>::min()),
             r, "particle radius or mass");
     const ParticleStore saved = p;
-    const ContactParams params = get_params(r, tag == kStateTag);
+    const ContactParams params = get_params(r, tag);
     const auto dt = r.get<double>();
     const auto skin = r.get<double>();
     const auto range = r.get<double>();

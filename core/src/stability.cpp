@@ -10,6 +10,8 @@
 #include "agglo/contact_law.hpp"
 #include "agglo/errors.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_laws.hpp"
 #include "agglo/particles.hpp"
 
 namespace agglo {
@@ -84,7 +86,17 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
   }
   const double r = s.r_min;
   const double m_eff = 0.5 * sphere_mass(r, s.density);
-  const double k = s.tangential ? std::max(c.k_n, kSphereTangentialMobility * c.k_t) : c.k_n;
+  // The laws' stiffness between two of the smallest spheres; where it grows with the overlap,
+  // at an overlap of kStabilityOverlap R* (laws/contact.hpp). (At a wall R* and m* both double:
+  // the same limit.)
+  double k_n = c.k_n, k_t = c.k_t;
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        const double r_eff = effective_radius(r, r), depth = kStabilityOverlap * r_eff;
+        k_n = Normal::stiffness(c, r_eff, depth);
+        k_t = Tangential::stiffness(c.k_t, Tangential::constant(c, r_eff), std::sqrt(depth));
+      });
+  const double k = s.tangential ? std::max(k_n, kSphereTangentialMobility * k_t) : k_n;
   out.dt_spring = spring_safety * std::sqrt(m_eff / k);
   out.spring_safety = spring_safety;
   out.radius_spring = r;

@@ -32,7 +32,11 @@ struct ContactConfig {
   double gamma_t = 5e-5;  // tangential damping coefficient (N s/m), >= 0
   double friction = 0.4;  // Coulomb friction coefficient mu, >= 0
   DampingMode damping = DampingMode::viscous;
-  double damping_ratio = 1.0;  // zeta for "ratio", zeta_cap for "capped", > 0
+  double damping_ratio = 1.0;         // zeta for "ratio", zeta_cap for "capped", > 0
+  std::string normal = "linear";      // the normal law, a name of laws/contact_laws.hpp's list
+  std::string tangential = "linear";  // the tangential law, likewise
+  double youngs_modulus = 7e10;       // E of Hertz and Mindlin (Pa), > 0; glass
+  double poisson_ratio = 0.25;        // nu of Hertz and Mindlin, in [0, 0.5); glass
   bool operator==(const ContactConfig&) const = default;
 };
 
@@ -168,6 +172,10 @@ Config parse_config(const std::string& toml_text, const std::string& origin);
 std::string to_toml(const Config& config);
 
 std::string to_string(DampingMode mode);
+
+// Why the contact section's laws and damping cannot go together, or "" when they can: the damping
+// modes but "viscous" are defined through k_n and k_t, which Hertz and Mindlin replace.
+std::string contact_laws_problem(const ContactConfig& contact);
 std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);

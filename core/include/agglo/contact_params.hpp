@@ -17,13 +17,17 @@ struct ContactParams {
   double gamma_n, gamma_t;  // (N s/m)
   double friction;          // particle-particle mu
   DampingMode damping;
-  double damping_ratio;     // zeta ("ratio") or zeta_cap ("capped")
-  std::size_t bridge_law;   // capillary.law as its index in BridgeLaws (laws/bridge_laws.hpp)
-  double kappa;             // capillary prefactor (N/m)
-  double surface_tension;   // gamma_s (N/m)
-  double contact_angle;     // (rad)
-  double lambda_prefactor;  // c_lambda
-  double viscosity;         // eta of the bridges' lubrication force (Pa s); 0: none
+  double damping_ratio;        // zeta ("ratio") or zeta_cap ("capped")
+  std::size_t normal_law;      // contact.normal as its index in NormalLaws (laws/contact_laws.hpp)
+  std::size_t tangential_law;  // contact.tangential as its index in TangentialLaws
+  double youngs_modulus;       // E (Pa) of the Hertz and Mindlin laws
+  double poisson_ratio;        // nu
+  std::size_t bridge_law;      // capillary.law as its index in BridgeLaws (laws/bridge_laws.hpp)
+  double kappa;                // capillary prefactor (N/m)
+  double surface_tension;      // gamma_s (N/m)
+  double contact_angle;        // (rad)
+  double lambda_prefactor;     // c_lambda
+  double viscosity;            // eta of the bridges' lubrication force (Pa s); 0: none
 };
 
 }  // namespace agglo

@@ -14,6 +14,9 @@ namespace agglo {
 
 struct PairCoefficients {
   AlignedVector<double> gamma_n, gamma_t;  // dashpots of SPEC §2 for the pair's m* (N s/m)
+  // The normal and tangential laws' constants (laws/contact.hpp), each empty when its law has
+  // none (the paper's springs).
+  AlignedVector<double> normal_constant, tangential_constant;
   // The bridge law's BridgeConstants (laws/bridge.hpp): the capillary force in contact (N) and
   // the law's two shape constants.
   AlignedVector<double> bridge_force, bridge_shape_a, bridge_shape_b;

@@ -1,0 +1,54 @@
+#pragma once
+// What a normal and a tangential contact law are to the engine (SPEC §2, eq. 1 and 5; "Other laws
+// beside the paper's"). Both act only in contact (h < 0, an overlap of depth -h); the dashpots,
+// the Coulomb test and the spring's history are the engine's, shared by every law.
+//
+// A normal law (contact.normal) is a struct with
+//   name                                its value of the key;
+//   per_pair                            whether it has a constant per pair, worked out once a
+//                                       pair-list build by constant(params, R*);
+//   needs_root                          whether elastic() reads root = sqrt(-h);
+//   elastic(k_n, constant, h, root)     f_e at gap h < 0 (N, >= 0); vectorisable (no call, no
+//                                       branch);
+//   stiffness(params, R*, depth)        d f_e / d depth at that overlap (N/m): the spring limit's
+//   k; energy_at_force(params, R*, f, s)   s times the elastic energy of a contact that carries f
+//   (J).
+// A tangential law (contact.tangential) is a struct with
+//   name, per_pair, constant(params, R*), needs_root   as above;
+//   stiffness(k_t, constant, root)      the k_t of eq. 5 at that overlap (N/m); vectorisable.
+// R* = R_i R_j / (R_i + R_j) between two particles, R at a wall (effective_radius()). The laws
+// are listed in contact_laws.hpp; the pair kernel, the walls and the scalar contact_force() below
+// evaluate them with the same expressions, so they give the same bits.
+#include <cmath>
+
+#include "agglo/contact_law.hpp"
+#include "agglo/contact_params.hpp"
+
+namespace agglo {
+
+// R* of two spheres; a wall is a sphere of infinite radius: R* = r_i.
+inline double effective_radius(double r_i, double r_j) {
+  return r_i * r_j / (r_i + r_j);
+}
+
+// The overlap, as a fraction of R*, at which the spring limit of the time step takes the
+// stiffness of a law whose stiffness grows with the overlap (Hertz, Mindlin). The capillary
+// forces of the paper's granules press contacts to about 10^-4 R*; 1 % covers the platens' at the
+// peak with room to spare.
+inline constexpr double kStabilityOverlap = 0.01;
+
+struct ContactForceOfLaws {
+  double elastic;    // f_e (N)
+  double stiffness;  // k_t (N/m)
+};
+
+// f_e and k_t of one contact at gap h < 0 under the laws (constants as the laws' constant()).
+template <class Normal, class Tangential>
+ContactForceOfLaws contact_force(const ContactParams& c, double normal_constant,
+                                 double tangential_constant, double h) {
+  const double root = Normal::needs_root || Tangential::needs_root ? std::sqrt(-h) : 0.0;
+  return {Normal::elastic(c.k_n, normal_constant, h, root),
+          Tangential::stiffness(c.k_t, tangential_constant, root)};
+}
+
+}  // namespace agglo
