@@ -360,13 +360,6 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
             std::string::npos);
   EXPECT_NE(set_error("contact.poisson_ratio=0.5").find("must be in [0, 0.5)"), std::string::npos);
   EXPECT_NE(set_error("contact.youngs_modulus=0").find("must be > 0 (Pa)"), std::string::npos);
-  // The damping modes but "viscous" are defined through k_n and k_t.
-  const std::string capped = parse_error(
-      "[contact]\nnormal = \"hertz\"\ntangential = \"mindlin\"\ndamping = \"capped\"\n");
-  EXPECT_NE(capped.find("contact.damping = \"capped\" is defined through the linear springs"),
-            std::string::npos)
-      << capped;
-  EXPECT_NE(capped.find("use contact.damping = \"viscous\""), std::string::npos) << capped;
   const Config hertz = load_config(
       {}, {"contact.normal=hertz", "contact.tangential=mindlin", "contact.damping=viscous",
            "contact.youngs_modulus=1e9", "contact.poisson_ratio=0.3"});
@@ -379,10 +372,12 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
   // existed still match.
   for (const char* key : {"normal =", "tangential =", "youngs_modulus", "poisson_ratio"})
     EXPECT_EQ(to_toml(Config{}).find(key), std::string::npos) << key;
+  // Every damping mode goes with them (their stiffness at 1 % overlap stands for k_n and k_t).
+  EXPECT_EQ(load_config({}, {"contact.normal=hertz", "contact.damping=capped"}).contact.damping,
+            DampingMode::capped);
   // A Config built in code is checked where the run takes it.
   Config bad;
-  bad.contact.normal = "hertz";
-  bad.contact.damping = DampingMode::ratio;
+  bad.contact.normal = "hooke";
   EXPECT_THROW(ContactParams{bad}, InputError);
 }
 

@@ -158,5 +158,38 @@ TEST(HertzMindlin, TheSpringLimitTakesTheStiffnessAtOnePercentOverlap) {
   EXPECT_NEAR(stability_limits(c, frictionless).stiffness_spring, k_n, 1e-9 * k_n);
 }
 
+TEST(HertzMindlin, CappedDashpotsTakeTheStiffnessAtOnePercentOverlap) {
+  ContactParams c = hertz_mindlin();
+  c.damping = DampingMode::capped;
+  c.damping_ratio = 1.0;
+  // Two 1 µm spheres: 2 E* a = 3733 N/m at a = 5e-8 m, so the cap 2 sqrt(k m*) is below
+  // Table 1's 5e-5 N s/m; Mindlin's 8 G* a = 3200 N/m caps the tangential dashpot under
+  // "capped_per_mode" at 2 sqrt(k_t m* / 3.5).
+  const double m_eff = 0.5 * sphere_mass(1e-6, 2600.0);
+  const double a = std::sqrt(0.5e-6 * 0.01 * 0.5e-6);
+  const double k_n = 2.0 * 7e10 / (2.0 * (1.0 - 0.0625)) * a;
+  const double k_t = 8.0 * 7e10 / (4.0 * 1.75 * 1.25) * a;
+  const Dashpots capped = contact_dashpots<HertzNormal, MindlinTangential>(c, 0.5e-6, m_eff);
+  EXPECT_NEAR(capped.normal, 2.0 * std::sqrt(k_n * m_eff), 1e-12 * capped.normal);
+  EXPECT_NEAR(capped.tangential, capped.normal, 1e-12 * capped.normal);
+  EXPECT_LT(capped.normal, 5e-5);
+  c.damping = DampingMode::capped_per_mode;
+  const Dashpots per_mode = contact_dashpots<HertzNormal, MindlinTangential>(c, 0.5e-6, m_eff);
+  EXPECT_NEAR(per_mode.tangential, 2.0 * std::sqrt(k_t * m_eff / 3.5), 1e-12 * per_mode.tangential);
+  // Viscous: Table 1's gamma whatever the laws.
+  c.damping = DampingMode::viscous;
+  const Dashpots viscous = contact_dashpots<HertzNormal, MindlinTangential>(c, 0.5e-6, m_eff);
+  EXPECT_EQ(viscous.normal, 5e-5);
+  // The step's damping limit sees the capped dashpots: longer than Table 1's on the 1 µm sphere
+  // (12 contacts), and no longer than its contacts with equal spheres allow (larger partners and
+  // walls, a larger m* and R*, are capped higher).
+  c.damping = DampingMode::capped;
+  const SizeClasses s{1e-6, 5e-6, 2600.0, 0.0, false};
+  const double m = sphere_mass(1e-6, 2600.0);
+  const double limit = stability_limits(c, s).dt_damping;
+  EXPECT_GT(limit, 2.0 * m / (12 * 5e-5));
+  EXPECT_LE(limit, 2.0 * m / (12 * capped.normal) * (1 + 1e-12));
+}
+
 }  // namespace
 }  // namespace agglo

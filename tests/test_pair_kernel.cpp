@@ -70,16 +70,17 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   const double vn = dot(vc, n);
   const Vec3 vt = vc - vn * n;
   const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-  const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-  const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
   // The normal and tangential laws through their scalar form (laws/contact.hpp).
   ContactForceOfLaws law{};
+  Dashpots dashpots{};
   with_contact_laws(c.normal_law, c.tangential_law,
                     [&]<class Normal, class Tangential>(Normal, Tangential) {
                       const double r_eff = effective_radius(ri, rj);
                       law = contact_force<Normal, Tangential>(c, Normal::constant(c, r_eff),
                                                               Tangential::constant(c, r_eff), h);
+                      dashpots = contact_dashpots<Normal, Tangential>(c, r_eff, m_eff);
                     });
+  const double gn = dashpots.normal, gt = dashpots.tangential;
   const double fe = law.elastic, fd = normal_damping(gn, vn, h);
   const Vec3 trial = spring_onto_tangent_plane(spring, n) + spring_dt * vt;
   const TangentialForce t = tangential_force(law.stiffness, gt, c.friction, fe + fd, trial, vt);
@@ -120,9 +121,10 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   if (with("viscosity")) c.viscosity = 1e-3;
   if (with("hertz")) c.normal_law = law_index<NormalLaws>("hertz");
   if (with("mindlin")) c.tangential_law = law_index<TangentialLaws>("mindlin");
-  // Hertz and Mindlin take constant dashpots (contact_laws_problem()); 5e-6 N s/m keeps the
-  // dashpot below the springs here, so contacts slide and stick both.
-  if (with("hertz") || with("mindlin")) {
+  // Hertz or Mindlin alone with constant dashpots (5e-6 N s/m: below the springs here, so
+  // contacts slide and stick both); together under the capped dashpots of the other cases, capped
+  // at their stiffness at 1 % overlap.
+  if (with("hertz") != with("mindlin")) {
     c.damping = DampingMode::viscous;
     c.gamma_n = c.gamma_t = 5e-6;
   }

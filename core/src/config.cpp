@@ -546,7 +546,8 @@ std::vector<Section> make_schema() {
         doc(real_key("friction", &C::contact, &ContactConfig::friction, non_negative, ""),
             "Coulomb friction mu between particles"),
         doc(choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
-            "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2)"),
+            "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2); "
+            "under Hertz or Mindlin k is their stiffness at an overlap of 1 % of R*"),
         doc(real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, ""),
             "zeta of damping = \"ratio\", or the cap zeta_cap of the capped modes"),
         doc(law_key<NormalLaws>("normal", &C::contact, &ContactConfig::normal),
@@ -826,8 +827,6 @@ void apply_override(Config& config, const std::string& text) {
 
 // The checks that involve more than one key, once every file and override is applied.
 void finish(Config& config) {
-  const std::string laws = contact_laws_problem(config.contact);
-  if (!laws.empty()) throw InputError(laws);
   LiquidConfig& l = config.liquid;
   const bool ratio_given = !std::isnan(l.volume_ratio);
   if (!ratio_given) l.volume_ratio = LiquidConfig{}.volume_ratio;
@@ -927,17 +926,6 @@ void apply_variant(Config& config, const std::string& item, const std::string& s
     if (!why.empty()) throw InputError(fmt::format("{}: {} cannot vary: {}", subject, key, why));
     apply_override(config, key + "=" + value, fmt::format("{} ({})", subject, key));
   }
-}
-
-std::string contact_laws_problem(const ContactConfig& c) {
-  const bool linear = c.normal == LinearNormal::name && c.tangential == LinearTangential::name;
-  if (linear || c.damping == DampingMode::viscous) return {};
-  return fmt::format(
-      "contact.damping = \"{}\" is defined through the linear springs (2 zeta sqrt(k m*) with "
-      "k_n and k_t) and cannot go with contact.normal = \"{}\", contact.tangential = \"{}\": use "
-      "contact.damping = \"viscous\" (the constant gamma_n and gamma_t, LAMMPS's \"damping "
-      "velocity\")",
-      to_string(c.damping), c.normal, c.tangential);
 }
 
 double CapillaryConfig::kappa_value() const {

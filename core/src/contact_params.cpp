@@ -31,8 +31,6 @@ ContactParams::ContactParams(const Config& c)
     throw InputError("contact.normal: no normal law \"" + c.contact.normal + "\"");
   if (tangential_law == std::tuple_size_v<TangentialLaws>)
     throw InputError("contact.tangential: no tangential law \"" + c.contact.tangential + "\"");
-  const std::string problem = contact_laws_problem(c.contact);
-  if (!problem.empty()) throw InputError(problem);
 }
 
 }  // namespace agglo

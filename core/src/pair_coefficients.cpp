@@ -23,9 +23,6 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
 #pragma omp parallel for schedule(static)
     for (std::size_t q = 0; q < np; ++q) {
       const int i = first[q], j = second[q];
-      const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-      gamma_n[q] = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-      gamma_t[q] = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m_eff);
       const BridgeConstants b = Law::constants(c, p.radius[i], p.radius[j]);
       bridge_force[q] = b.contact_force;
       bridge_shape_a[q] = b.shape_a;
@@ -36,10 +33,14 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
       c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
         normal_constant.resize(Normal::per_pair ? np : 0);
         tangential_constant.resize(Tangential::per_pair ? np : 0);
-        if (!Normal::per_pair && !Tangential::per_pair) return;
 #pragma omp parallel for schedule(static)
         for (std::size_t q = 0; q < np; ++q) {
-          const double r_eff = effective_radius(p.radius[first[q]], p.radius[second[q]]);
+          const int i = first[q], j = second[q];
+          const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+          const double r_eff = effective_radius(p.radius[i], p.radius[j]);
+          const Dashpots d = contact_dashpots<Normal, Tangential>(c, r_eff, m_eff);
+          gamma_n[q] = d.normal;
+          gamma_t[q] = d.tangential;
           if constexpr (Normal::per_pair) normal_constant[q] = Normal::constant(c, r_eff);
           if constexpr (Tangential::per_pair)
             tangential_constant[q] = Tangential::constant(c, r_eff);

@@ -63,10 +63,15 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
     const double m = sphere_mass(r, s.density);
     for (double q : partners) {
       const double m_eff = effective_mass(m, q, s.density);
-      const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m_eff);
-      const double gt = s.tangential ? tangential_damping(c.damping, c.gamma_t, c.damping_ratio,
-                                                          c.k_n, c.k_t, m_eff)
-                                     : 0.0;
+      // The dashpots of the laws (laws/contact.hpp), as the kernels take them.
+      Dashpots d{};
+      with_contact_laws(c.normal_law, c.tangential_law,
+                        [&]<class Normal, class Tangential>(Normal, Tangential) {
+                          d = contact_dashpots<Normal, Tangential>(
+                              c, q == kWall ? r : effective_radius(r, q), m_eff);
+                        });
+      const double gn = d.normal;
+      const double gt = s.tangential ? d.tangential : 0.0;
       const bool capping =
           c.damping == DampingMode::capped || c.damping == DampingMode::capped_per_mode;
       if (capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
@@ -89,13 +94,12 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
   // The laws' stiffness between two of the smallest spheres; where it grows with the overlap,
   // at an overlap of kStabilityOverlap R* (laws/contact.hpp). (At a wall R* and m* both double:
   // the same limit.)
-  double k_n = c.k_n, k_t = c.k_t;
-  with_contact_laws(
-      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
-        const double r_eff = effective_radius(r, r), depth = kStabilityOverlap * r_eff;
-        k_n = Normal::stiffness(c, r_eff, depth);
-        k_t = Tangential::stiffness(c.k_t, Tangential::constant(c, r_eff), std::sqrt(depth));
-      });
+  Stiffnesses stiffness{};
+  with_contact_laws(c.normal_law, c.tangential_law,
+                    [&]<class Normal, class Tangential>(Normal, Tangential) {
+                      stiffness = reference_stiffness<Normal, Tangential>(c, effective_radius(r, r));
+                    });
+  const double k_n = stiffness.normal, k_t = stiffness.tangential;
   const double k = s.tangential ? std::max(k_n, kSphereTangentialMobility * k_t) : k_n;
   out.dt_spring = spring_safety * std::sqrt(m_eff / k);
   out.spring_safety = spring_safety;

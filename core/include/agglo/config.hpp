@@ -172,10 +172,6 @@ Config parse_config(const std::string& toml_text, const std::string& origin);
 std::string to_toml(const Config& config);
 
 std::string to_string(DampingMode mode);
-
-// Why the contact section's laws and damping cannot go together, or "" when they can: the damping
-// modes but "viscous" are defined through k_n and k_t, which Hertz and Mindlin replace.
-std::string contact_laws_problem(const ContactConfig& contact);
 std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);

@@ -31,11 +31,41 @@ inline double effective_radius(double r_i, double r_j) {
   return r_i * r_j / (r_i + r_j);
 }
 
-// The overlap, as a fraction of R*, at which the spring limit of the time step takes the
-// stiffness of a law whose stiffness grows with the overlap (Hertz, Mindlin). The capillary
-// forces of the paper's granules press contacts to about 10^-4 R*; 1 % covers the platens' at the
-// peak with room to spare.
+// The overlap, as a fraction of R*, at which a law whose stiffness grows with the overlap (Hertz,
+// Mindlin) is taken to have its stiffness where one number is needed: the spring limit of the
+// time step, and the 2 zeta sqrt(k m*) of the damping modes. The capillary forces of the paper's
+// granules press contacts to about 10^-4 R*; 1 % covers the platens' at the peak with room to
+// spare.
 inline constexpr double kStabilityOverlap = 0.01;
+
+struct Stiffnesses {
+  double normal, tangential;  // (N/m)
+};
+
+// The laws' stiffness between bodies of effective radius R* at kStabilityOverlap R*: k_n and k_t
+// themselves for the paper's springs.
+template <class Normal, class Tangential>
+Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius) {
+  const double depth = kStabilityOverlap * effective_radius;
+  return {Normal::stiffness(c, effective_radius, depth),
+          Tangential::stiffness(c.k_t, Tangential::constant(c, effective_radius),
+                                std::sqrt(depth))};
+}
+
+struct Dashpots {
+  double normal, tangential;  // (N s/m)
+};
+
+// A contact's dashpots under contact.damping (contact_law.hpp's pair_damping and
+// tangential_damping) with the laws' reference_stiffness(): the paper's springs give k_n and
+// k_t, so their dashpots are those of SPEC §2 bit for bit.
+template <class Normal, class Tangential>
+Dashpots contact_dashpots(const ContactParams& c, double effective_radius, double effective_mass) {
+  const Stiffnesses k = reference_stiffness<Normal, Tangential>(c, effective_radius);
+  return {pair_damping(c.damping, c.gamma_n, c.damping_ratio, k.normal, effective_mass),
+          tangential_damping(c.damping, c.gamma_t, c.damping_ratio, k.normal, k.tangential,
+                             effective_mass)};
+}
 
 struct ContactForceOfLaws {
   double elastic;    // f_e (N)
