@@ -1,7 +1,7 @@
 include(GoogleTest)
 file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(agglo-tests ${AGGLO_TEST_SOURCES})
-target_link_libraries(agglo-tests PRIVATE agglo_core agglo_app_common GTest::gtest GTest::gtest_main
+target_link_libraries(agglo-tests PRIVATE agglo_core agglo_app_common agglo_study GTest::gtest GTest::gtest_main
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOImage)
 # App-level tests run the apps: build them with the tests.
 get_property(AGGLO_APPS GLOBAL PROPERTY AGGLO_APPS)

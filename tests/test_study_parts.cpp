@@ -1,0 +1,147 @@
+// The study's aggregation and trend checks called in-process (apps/study is the library
+// agglo_study): sample statistics by hand, the per-point aggregates of synthetic summaries, the
+// peak test on made-up curves, and the friction and size-ratio trends turning with the numbers.
+// (StudyApp.* runs the whole app on synthetic folders.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include "agglo/config.hpp"
+#include "grid.hpp"
+#include "tables.hpp"
+#include "trends.hpp"
+
+namespace agglo::study {
+namespace {
+
+TEST(StudyParts, StatisticsAreTheSampleMeanAndStandardDeviation) {
+  const Stat s = statistics({1.0, 1.2, 1.4});
+  EXPECT_NEAR(s.mean, 1.2, 1e-15);
+  EXPECT_NEAR(s.std, 0.2, 1e-15);
+  EXPECT_EQ(s.count, 3);
+  // NaN (a run without a peak) does not count; one value has no spread; none has no mean.
+  const Stat with_nan = statistics({2.0, NAN, 4.0});
+  EXPECT_EQ(with_nan.count, 2);
+  EXPECT_DOUBLE_EQ(with_nan.mean, 3.0);
+  EXPECT_DOUBLE_EQ(with_nan.std, std::sqrt(2.0));
+  EXPECT_EQ(statistics({5.0}).std, 0.0);
+  EXPECT_TRUE(std::isnan(statistics({}).mean));
+  EXPECT_EQ(statistics({}).count, 0);
+}
+
+// A grid of 2 size ratios x 3 frictions x 3 samples and one summary a point: sigma_p/sigma_c
+// from `ratio`, a peak at strain 0.05 then a smooth decline to three quarters of it.
+struct Synthetic {
+  Grid grid;
+  std::vector<RunRecord> runs;
+};
+
+Synthetic synthetic(const std::map<std::pair<double, double>, std::vector<double>>& ratio) {
+  Config c;
+  c.study.friction = {0.0, 0.4, 1.0};
+  c.study.size_ratio = {1.0, 5.0};
+  c.study.samples = 3;
+  Synthetic s{make_grid(c), {}};
+  for (const Point& p : s.grid.points) {
+    RunRecord r;
+    r.point = &p;
+    const double value = ratio.at({p.size_ratio, p.friction})[p.sample];
+    const double z = p.size_ratio == 1.0 ? 5.0 + p.sample : 7.0 + p.sample;
+    r.summary = {{"peak_found", true},
+                 {"peak_stress_ratio", value},
+                 {"peak_strain", 0.05},
+                 {"packing_fraction", p.size_ratio == 1.0 ? 0.60 : 0.66},
+                 {"wet_coordination", z}};
+    for (int i = 0; i <= 100; ++i) {
+      const double e = 0.001 * i;
+      r.strain.push_back(e);
+      r.stress_ratio.push_back(e < 0.05 ? value * e / 0.05 : value * (1.0 - 5.0 * (e - 0.05)));
+    }
+    s.runs.push_back(r);
+  }
+  return s;
+}
+
+// Rises to mu = 0.4 then flat; nearly doubled at size ratio 5.
+const std::map<std::pair<double, double>, std::vector<double>> kPaperLike = {
+    {{1.0, 0.0}, {1.0, 1.2, 1.4}}, {{1.0, 0.4}, {2.0, 2.2, 2.6}}, {{1.0, 1.0}, {2.1, 2.2, 2.3}},
+    {{5.0, 0.0}, {2.0, 2.5, 3.0}}, {{5.0, 0.4}, {4.0, 4.4, 4.9}}, {{5.0, 1.0}, {4.1, 4.5, 4.6}}};
+
+const Trend& trend(const std::vector<Trend>& trends, const std::string& id) {
+  for (const Trend& t : trends)
+    if (t.id == id) return t;
+  throw std::out_of_range(id);
+}
+
+TEST(StudyParts, AggregatesArePerPointOverSamples) {
+  const Synthetic s = synthetic(kPaperLike);
+  const std::vector<GridPoint> points = aggregate(s.grid, s.runs);
+  ASSERT_EQ(points.size(), 6u);
+  for (const GridPoint& g : points) {
+    EXPECT_EQ(g.runs, 3);
+    EXPECT_EQ(g.peaks_found, 3);
+    const std::vector<double>& v = kPaperLike.at({g.size_ratio, g.friction});
+    const double mean = (v[0] + v[1] + v[2]) / 3.0;
+    double ss = 0;
+    for (double x : v)
+      ss += (x - mean) * (x - mean);
+    EXPECT_NEAR(g.at("peak_stress_ratio").mean, mean, 1e-14);
+    EXPECT_NEAR(g.at("peak_stress_ratio").std, std::sqrt(ss / 2.0), 1e-14);
+    EXPECT_NEAR(g.at("wet_coordination").mean, g.size_ratio == 1.0 ? 6.0 : 8.0, 1e-14);
+  }
+}
+
+TEST(StudyParts, ThePeakTestWantsARiseAndASmoothDecline) {
+  RunRecord r;
+  r.summary = {{"peak_found", true}};
+  for (int i = 0; i <= 100; ++i) {
+    const double e = 0.002 * i;
+    r.strain.push_back(e);
+    r.stress_ratio.push_back(e < 0.1 ? e / 0.1 : 1.0 - 2.0 * (e - 0.1));
+  }
+  EXPECT_TRUE(well_defined_peak(r));
+  // A fall of half the peak within 0.004 of strain is sudden, not a decline.
+  RunRecord sudden = r;
+  for (std::size_t i = 0; i < sudden.strain.size(); ++i)
+    if (sudden.strain[i] > 0.101) sudden.stress_ratio[i] = 0.5;
+  EXPECT_FALSE(well_defined_peak(sudden));
+  // Still rising at the end: no peak.
+  RunRecord rising = r;
+  for (std::size_t i = 0; i < rising.strain.size(); ++i)
+    rising.stress_ratio[i] = rising.strain[i];
+  rising.summary["peak_found"] = false;
+  EXPECT_FALSE(well_defined_peak(rising));
+}
+
+TEST(StudyParts, TheTrendsTurnWithTheNumbers) {
+  {
+    const Synthetic s = synthetic(kPaperLike);
+    const std::vector<Trend> trends = check_trends(s.grid, aggregate(s.grid, s.runs), s.runs);
+    for (const char* id : {"peak", "friction", "size_ratio_strength", "size_ratio_doubling"})
+      EXPECT_EQ(trend(trends, id).verdict, Trend::Verdict::holds) << id;
+  }
+  // Still rising steeply above mu = 0.4 at both size ratios: the strength does not level off.
+  auto rising = kPaperLike;
+  rising[{1.0, 1.0}] = {4.0, 4.2, 4.4};
+  rising[{5.0, 1.0}] = {8.0, 8.4, 8.8};
+  {
+    const Synthetic s = synthetic(rising);
+    const std::vector<Trend> trends = check_trends(s.grid, aggregate(s.grid, s.runs), s.runs);
+    EXPECT_EQ(trend(trends, "friction").verdict, Trend::Verdict::fails);
+  }
+  // The same strength at both size ratios: not "nearly doubled".
+  auto equal = kPaperLike;
+  for (double mu : {0.0, 0.4, 1.0})
+    equal[{5.0, mu}] = equal[{1.0, mu}];
+  {
+    const Synthetic s = synthetic(equal);
+    const std::vector<Trend> trends = check_trends(s.grid, aggregate(s.grid, s.runs), s.runs);
+    EXPECT_EQ(trend(trends, "size_ratio_doubling").verdict, Trend::Verdict::fails);
+    EXPECT_EQ(trend(trends, "size_ratio_strength").verdict, Trend::Verdict::fails);
+  }
+}
+
+}  // namespace
+}  // namespace agglo::study
