@@ -147,7 +147,7 @@ TEST(MeanRadius, BothMeansAndBothSigmaCAgainstSumsOverTheGranuleFile) {
   CompressionTest test(config, read);
   while (!test.advance(100000)) {
   }
-  const nlohmann::json s = test.summary_json();
+  const nlohmann::json s = test.summary().to_json();
   const double gamma = config.capillary.surface_tension;
   EXPECT_NEAR(s["sigma_c_number"].get<double>() / (gamma / number), 1.0, 1e-14);
   EXPECT_NEAR(s["sigma_c_volume"].get<double>() / (gamma / volume), 1.0, 1e-14);
@@ -162,7 +162,7 @@ TEST(MeanRadius, BothMeansAndBothSigmaCAgainstSumsOverTheGranuleFile) {
   while (!same.advance(100000)) {
   }
   EXPECT_EQ(same.platen_speed(), test.platen_speed());
-  EXPECT_EQ(same.summary_json()["peak_stress"], s["peak_stress"]);
+  EXPECT_EQ(same.summary().to_json()["peak_stress"], s["peak_stress"]);
 }
 
 TEST(Diameter, OneLengthFromExtractionToCompression) {
@@ -185,7 +185,8 @@ TEST(Diameter, OneLengthFromExtractionToCompression) {
   }
   EXPECT_EQ(test.diameter(), m.diameter);
   // The compression orders its particles by cell: the sums round differently, nothing more.
-  EXPECT_NEAR(test.summary_json()["packing_fraction"].get<double>(), m.packing_fraction, 1e-12);
+  EXPECT_NEAR(test.summary().to_json()["packing_fraction"].get<double>(), m.packing_fraction,
+              1e-12);
 }
 
 Config load(const std::vector<std::string>& overrides) {

@@ -54,6 +54,7 @@ Synthetic synthetic(const std::map<std::pair<double, double>, std::vector<double
                  {"peak_strain", 0.05},
                  {"packing_fraction", p.size_ratio == 1.0 ? 0.60 : 0.66},
                  {"wet_coordination", z}};
+    r.typed = RunSummary::from_json(r.summary);
     for (int i = 0; i <= 100; ++i) {
       const double e = 0.001 * i;
       r.strain.push_back(e);
@@ -96,6 +97,7 @@ TEST(StudyParts, AggregatesArePerPointOverSamples) {
 TEST(StudyParts, ThePeakTestWantsARiseAndASmoothDecline) {
   RunRecord r;
   r.summary = {{"peak_found", true}};
+  r.typed.peak_found = true;
   for (int i = 0; i <= 100; ++i) {
     const double e = 0.002 * i;
     r.strain.push_back(e);
@@ -111,7 +113,7 @@ TEST(StudyParts, ThePeakTestWantsARiseAndASmoothDecline) {
   RunRecord rising = r;
   for (std::size_t i = 0; i < rising.strain.size(); ++i)
     rising.stress_ratio[i] = rising.strain[i];
-  rising.summary["peak_found"] = false;
+  rising.typed.peak_found = false;
   EXPECT_FALSE(well_defined_peak(rising));
 }
 
@@ -141,6 +143,37 @@ TEST(StudyParts, TheTrendsTurnWithTheNumbers) {
     EXPECT_EQ(trend(trends, "size_ratio_doubling").verdict, Trend::Verdict::fails);
     EXPECT_EQ(trend(trends, "size_ratio_strength").verdict, Trend::Verdict::fails);
   }
+}
+
+// The one type of summary.json: what the writer puts is what a reader gets, field for field, and
+// a reader given an older or damaged file gets defaults, not an exception.
+TEST(StudyParts, RunSummaryRoundTripsAndReadsLeniently) {
+  RunSummary s;
+  s.peak_found = true;
+  double v = 1.0;
+  for (const auto& [name, field] : RunSummary::kNumbers)
+    s.*field = (v += 0.25);
+  s.particles = 2000;
+  s.steps = 123456789012ULL;
+  s.lost_bonds = 3;
+  s.threads = 2;
+  s.mean_radius_convention = "number";
+  s.liquid = {{"amount", "debonding_distance"}, {"bonds_at_activation", 7966}};
+  const nlohmann::json j = s.to_json();
+  EXPECT_EQ(j.at("liquid_bonds_at_activation"), 7966);
+  EXPECT_EQ(j.at("peak_stress_ratio"), s.peak_stress_ratio);
+  const RunSummary back = RunSummary::from_json(j);
+  EXPECT_EQ(back.to_json(), j);
+  EXPECT_EQ(back.steps, s.steps);
+  EXPECT_EQ(back.liquid, s.liquid);
+  // Missing and mistyped fields read as their defaults.
+  const RunSummary partial =
+      RunSummary::from_json({{"peak_found", "yes"}, {"peak_strain", "0.1"}, {"particles", -1}});
+  EXPECT_FALSE(partial.peak_found);
+  EXPECT_TRUE(std::isnan(partial.peak_strain));
+  EXPECT_TRUE(std::isnan(partial.peak_stress_ratio));
+  EXPECT_EQ(partial.particles, 0u);
+  EXPECT_FALSE(RunSummary::from_json(nlohmann::json::array()).peak_found);
 }
 
 }  // namespace

@@ -69,11 +69,11 @@ nlohmann::json run_json(const CompressionTest& test, int threads) {
 struct Picture {
   std::string path, problem;
 };
-Picture draw_stress_strain(const std::string& out, const nlohmann::json& summary,
+Picture draw_stress_strain(const std::string& out, const RunSummary& summary,
                            const std::string& gnuplot) {
-  const double peak = summary["peak_stress_ratio"].get<double>();
-  const double strain = summary["peak_strain"].get<double>();
-  const bool found = summary["peak_found"].get<bool>();
+  const double peak = summary.peak_stress_ratio;
+  const double strain = summary.peak_strain;
+  const bool found = summary.peak_found;
   const std::string script =
       app::gnuplot_preamble("agglo-compress", "stress_strain",
                             "the platen stress over sigma_c against the strain, the peak marked",
@@ -246,14 +246,13 @@ int main(int argc, char** argv) {
     }
     checkpoint();
     io::write_xyzr(out + "/final.xyzr", sim.particles());
-    nlohmann::json summary = test->summary_json();
-    summary["threads"] = threads;
-    write_json(out + "/summary.json", summary);
+    RunSummary summary = test->summary();
+    summary.threads = threads;
+    write_json(out + "/summary.json", summary.to_json());
     write_json(out + "/run.json", run_json(*test, threads));
-    progress.finish(fmt::format(
-        "peak sigma/sigma_c {:.4g} at strain {:.4g}{}", summary["peak_stress_ratio"].get<double>(),
-        summary["peak_strain"].get<double>(),
-        summary["peak_found"].get<bool>() ? "" : " (no peak: still rising)"));
+    progress.finish(fmt::format("peak sigma/sigma_c {:.4g} at strain {:.4g}{}",
+                                summary.peak_stress_ratio, summary.peak_strain,
+                                summary.peak_found ? "" : " (no peak: still rising)"));
     // A picture is a convenience: a missing gnuplot is said, never a failed run.
     const Picture picture = draw_stress_strain(out, summary, gnuplot);
     if (!common.quiet) {

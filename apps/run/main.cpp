@@ -30,6 +30,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/run_summary.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 
@@ -133,16 +134,15 @@ int run_stage(const fs::path& app, const std::vector<std::string>& args, bool qu
 // What a user looks at first: the point's headline numbers and where its files are.
 void print_outcome(const fs::path& out) {
   const fs::path compress = out / "compress";
-  const nlohmann::json s = nlohmann::json::parse(read_text(compress / "summary.json"));
+  const RunSummary s = RunSummary::from_json(
+      nlohmann::json::parse(read_text(compress / "summary.json"), nullptr, false));
   fmt::print("agglo-run: done, in {}/\n", out.string());
-  fmt::print("  peak stress   sigma_p/sigma_c = {:.4g} at strain {:.4g}{}\n",
-             s.at("peak_stress_ratio").get<double>(), s.at("peak_strain").get<double>(),
-             s.at("peak_found").get<bool>() ? "" : " (no peak: the stress was still rising)");
+  fmt::print("  peak stress   sigma_p/sigma_c = {:.4g} at strain {:.4g}{}\n", s.peak_stress_ratio,
+             s.peak_strain, s.peak_found ? "" : " (no peak: the stress was still rising)");
   fmt::print(
       "  granule       {} particles, D = {:.4g} um, packing fraction {:.4f}, wet "
       "coordination {:.3f}\n",
-      s.at("particles").get<long long>(), 1e6 * s.at("diameter").get<double>(),
-      s.at("packing_fraction").get<double>(), s.at("wet_coordination").get<double>());
+      s.particles, 1e6 * s.diameter, s.packing_fraction, s.wet_coordination);
   fmt::print("  results       {0}/summary.json, {0}/series.csv, {0}/run.json\n", compress.string());
   fmt::print("  stages        {}/ (packing), {}/ (granule)\n", (out / "pack").string(),
              (out / "granule").string());

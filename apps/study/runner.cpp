@@ -21,6 +21,7 @@
 
 #include "agglo/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/run_summary.hpp"
 #include "progress.hpp"
 #include "spawn.hpp"
 
@@ -218,11 +219,10 @@ class Runner {
       o.state = State::already_done;
     } else {
       o.state = State::ran;
-      const nlohmann::json s = nlohmann::json::parse(read_text(summary), nullptr, false);
-      const double ratio = s.is_object() ? s.value("peak_stress_ratio", NAN) : NAN;
-      const double strain = s.is_object() ? s.value("peak_strain", NAN) : NAN;
+      const RunSummary s =
+          RunSummary::from_json(nlohmann::json::parse(read_text(summary), nullptr, false));
       event(fmt::format("{} done in {}: peak sigma/sigma_c {:.4g} at strain {:.4g}", p.name,
-                        clock_text(o.seconds), ratio, strain));
+                        clock_text(o.seconds), s.peak_stress_ratio, s.peak_strain));
     }
   }
 

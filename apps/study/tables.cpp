@@ -73,6 +73,7 @@ RunRecord read_run(const fs::path& runs_dir, const Point& point) {
   run.summary = nlohmann::json::parse(text.str(), nullptr, false);
   if (!in || !run.summary.is_object())
     throw RunError(fmt::format("{}: not a summary (a JSON object)", summary.string()));
+  run.typed = RunSummary::from_json(run.summary);
   read_series(runs_dir / point.name / "compress/series.csv", run);
   std::ifstream granule(runs_dir / point.name / "granule/granule.json");
   if (granule) {
@@ -114,8 +115,7 @@ std::vector<GridPoint> aggregate(const Grid& grid, const std::vector<RunRecord>&
       for (const RunRecord& r : runs) {
         if (r.point->size_index != a || r.point->friction_index != m) continue;
         ++g.runs;
-        const auto found = r.summary.find("peak_found");
-        g.peaks_found += found != r.summary.end() && found->is_boolean() && found->get<bool>();
+        g.peaks_found += r.typed.peak_found;
         for (const char* field : kAggregated) {
           const auto v = r.summary.find(field);
           values[field].push_back(v != r.summary.end() && v->is_number() ? v->get<double>() : NAN);

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agglo/run_summary.hpp"
 #include "grid.hpp"
 
 namespace agglo::study {
@@ -18,7 +19,8 @@ namespace agglo::study {
 // One finished run: its point and what its compress/ folder holds.
 struct RunRecord {
   const Point* point = nullptr;
-  nlohmann::json summary;  // compress/summary.json
+  nlohmann::json summary;  // compress/summary.json, every field (study.csv's columns)
+  RunSummary typed;        // the same, read by RunSummary::from_json()
   nlohmann::json granule;  // granule/granule.json (what agglo-extract reports), null if absent
   // From compress/series.csv (empty if it is missing): strain and stress_wall / sigma_c.
   std::vector<double> strain, stress_ratio;

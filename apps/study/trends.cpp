@@ -105,8 +105,7 @@ Trend peak_trend(const std::vector<RunRecord>& runs) {
   std::string min_drop_run, max_fall_run;
   nlohmann::json per_run = nlohmann::json::array();
   for (const RunRecord& r : runs) {
-    const auto flag = r.summary.find("peak_found");
-    const bool peak_found = flag != r.summary.end() && flag->is_boolean() && flag->get<bool>();
+    const bool peak_found = r.typed.peak_found;
     if (r.stress_ratio.size() < 3) continue;
     ++checked;
     found += peak_found;
@@ -447,8 +446,7 @@ nlohmann::json to_json(const std::vector<Trend>& trends) {
 }
 
 bool well_defined_peak(const RunRecord& run) {
-  const auto flag = run.summary.find("peak_found");
-  if (flag == run.summary.end() || !flag->is_boolean() || !flag->get<bool>()) return false;
+  if (!run.typed.peak_found) return false;
   if (run.stress_ratio.size() < 3) return false;
   const Shape shape = shape_of(run.strain, run.stress_ratio);
   return shape.drop >= kMinDrop && shape.fall <= kMaxSuddenFall;

@@ -311,7 +311,7 @@ nlohmann::json CompressionTest::liquid_json() const {
   return j;
 }
 
-nlohmann::json CompressionTest::summary_json() const {
+RunSummary CompressionTest::summary() const {
   std::vector<double> strain, stress;
   for (const SeriesRow& r : series_) {
     strain.push_back(r.strain);
@@ -323,40 +323,37 @@ nlohmann::json CompressionTest::summary_json() const {
       static_cast<double>(sim.particles().size()) * static_cast<double>(sim.steps_done());
   const LiquidBonds* l = sim.liquid();
   const auto ratio = [&](double sigma_c) { return sigma_c > 0.0 ? peak.value / sigma_c : 0.0; };
-  nlohmann::json summary = {
-      {"peak_found", peak.found},
-      {"peak_stress", peak.value},
-      {"peak_stress_ratio", ratio(sigma_c_)},
-      {"peak_stress_ratio_number", ratio(sigma_c_number_)},
-      {"peak_stress_ratio_volume", ratio(sigma_c_volume_)},
-      {"peak_strain", peak.strain},
-      {"sigma_c", sigma_c_},
-      {"sigma_c_number", sigma_c_number_},
-      {"sigma_c_volume", sigma_c_volume_},
-      {"mean_radius_convention", to_string(config_.measure.mean_radius)},
-      {"packing_fraction", start_phi_},
-      {"packing_fraction_outer", start_phi_outer_},
-      {"wet_coordination", start_wet_z_},
-      {"wet_coordination_without_rattlers", start_wet_z_without_rattlers_},
-      {"contact_coordination", start_contact_z_},
-      {"particles", sim.particles().size()},
-      {"diameter", diameter_},
-      {"mean_radius", mean_radius_},
-      {"volume_mean_radius", volume_mean_radius_},
-      {"liquid_volume", liquid_volume_},
-      {"liquid_audit_max_rel_error", l ? l->max_audit_error() : 0.0},
-      {"inertial_number", inertial_number_},
-      {"platen_speed", platen_speed_},
-      {"dt", sim.dt()},
-      {"steps", sim.steps_done()},
-      {"wall_seconds", wall_seconds_},
-      {"particle_steps_per_second", wall_seconds_ > 0 ? particle_steps / wall_seconds_ : 0.0},
-      {"lost_bonds", sim.lost_bonds()}};
-  // The liquid record flat, "liquid_" before each name: study.csv takes one column a field.
-  const nlohmann::json liquid = liquid_json();
-  for (const auto& [name, value] : liquid.items())
-    if (name != "liquid_volume") summary["liquid_" + name] = value;
-  return summary;
+  RunSummary s;
+  s.peak_found = peak.found;
+  s.peak_stress = peak.value;
+  s.peak_stress_ratio = ratio(sigma_c_);
+  s.peak_stress_ratio_number = ratio(sigma_c_number_);
+  s.peak_stress_ratio_volume = ratio(sigma_c_volume_);
+  s.peak_strain = peak.strain;
+  s.sigma_c = sigma_c_;
+  s.sigma_c_number = sigma_c_number_;
+  s.sigma_c_volume = sigma_c_volume_;
+  s.mean_radius_convention = to_string(config_.measure.mean_radius);
+  s.packing_fraction = start_phi_;
+  s.packing_fraction_outer = start_phi_outer_;
+  s.wet_coordination = start_wet_z_;
+  s.wet_coordination_without_rattlers = start_wet_z_without_rattlers_;
+  s.contact_coordination = start_contact_z_;
+  s.particles = sim.particles().size();
+  s.diameter = diameter_;
+  s.mean_radius = mean_radius_;
+  s.volume_mean_radius = volume_mean_radius_;
+  s.liquid_volume = liquid_volume_;
+  s.liquid_audit_max_rel_error = l ? l->max_audit_error() : 0.0;
+  s.inertial_number = inertial_number_;
+  s.platen_speed = platen_speed_;
+  s.dt = sim.dt();
+  s.steps = sim.steps_done();
+  s.wall_seconds = wall_seconds_;
+  s.particle_steps_per_second = wall_seconds_ > 0 ? particle_steps / wall_seconds_ : 0.0;
+  s.lost_bonds = sim.lost_bonds();
+  s.liquid = liquid_json();
+  return s;
 }
 
 std::string CompressionTest::save() const {

@@ -23,6 +23,7 @@
 
 #include "agglo/config.hpp"
 #include "agglo/liquid.hpp"
+#include "agglo/run_summary.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
 
@@ -90,9 +91,9 @@ class CompressionTest {
   double wall_seconds() const { return wall_seconds_; }
   const Config& config() const { return config_; }
 
-  // What run.json records about the protocol, and the summary of SPEC §7 (less the timings).
+  // What run.json records about the protocol, and the summary of SPEC §7 (summary.json).
   nlohmann::json protocol_json() const;
-  nlohmann::json summary_json() const;
+  RunSummary summary() const;
 
   // Checkpoint payload: the configuration, the simulation and the protocol's own state (phase,
   // h_0, the series so far). `origin` names the payload's file in errors.
