@@ -243,7 +243,8 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
-// before the bridge laws, and asm3-willett-viscous-file, interrupted runs of a 13-particle granule;
+// before the bridge laws, asm3-willett-viscous-file and asm4-hertz-mindlin-file, interrupted runs
+// of a 13-particle granule;
 // byte 0 is the fuzz target's kind): the old one resumes as the paper's law without viscosity,
 // the new one with the law and viscosity it was run with.
 ContactParams resumed_params(const std::string& seed_name) {
@@ -273,6 +274,14 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
     EXPECT_EQ(c.normal_law, law_index<NormalLaws>("linear"));
     EXPECT_EQ(c.tangential_law, law_index<TangentialLaws>("linear"));
   }
+  // asm4-hertz-mindlin-file: the 13-sphere cluster of tests/fuzz/checkpoint interrupted under
+  // Hertz and Mindlin (the defaults E = 70 GPa, nu = 0.25) with capped dashpots.
+  const ContactParams hertz = resumed_params("asm4-hertz-mindlin-file");
+  EXPECT_EQ(hertz.normal_law, law_index<NormalLaws>("hertz"));
+  EXPECT_EQ(hertz.tangential_law, law_index<TangentialLaws>("mindlin"));
+  EXPECT_EQ(hertz.youngs_modulus, 7e10);
+  EXPECT_EQ(hertz.poisson_ratio, 0.25);
+  EXPECT_EQ(hertz.damping, DampingMode::capped);
 }
 
 class DamagedCheckpoint : public ::testing::Test {
