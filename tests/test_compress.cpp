@@ -244,9 +244,8 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
 // before the bridge laws, asm3-willett-viscous-file and asm4-hertz-mindlin-file, interrupted runs
-// of a 13-particle granule;
-// byte 0 is the fuzz target's kind): the old one resumes as the paper's law without viscosity,
-// the new one with the law and viscosity it was run with.
+// of a 13-particle granule; byte 0 is the fuzz target's kind): the old one resumes as the paper's
+// law without viscosity, the newer ones with the laws and viscosity they were run with.
 ContactParams resumed_params(const std::string& seed_name) {
   std::ifstream in(std::string(AGGLO_SOURCE_DIR) + "/tests/fuzz/checkpoint/" + seed_name,
                    std::ios::binary);
