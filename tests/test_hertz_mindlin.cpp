@@ -191,5 +191,32 @@ TEST(HertzMindlin, CappedDashpotsTakeTheStiffnessAtOnePercentOverlap) {
   EXPECT_LE(limit, 2.0 * m / (12 * capped.normal) * (1 + 1e-12));
 }
 
+// A sphere pressed into a wall and moving into it: the wall's force at set-up is Hertz's plus a
+// dashpot of 2 zeta sqrt(k m) (damping = "ratio"), k Hertz's stiffness at 1 % of R* = r, m* = m,
+// worked out here by hand: the walls take their dashpots from the laws as the pairs do.
+TEST(HertzMindlin, AWallTakesTheLawsDashpot) {
+  const double r = 5e-6, density = 2600.0, depth = 2e-9, v = 0.01;
+  ContactParams c = hertz_mindlin();
+  c.damping = DampingMode::ratio;
+  c.damping_ratio = 0.3;
+  ParticleStore p;
+  p.add(0, {0, 0, r - depth}, r, density);
+  p.set_velocity(0, {0, 0, -v});
+  const double m = p.mass(0);
+  Simulation sim(std::move(p), c, 1e-12, 0.1 * r);
+  PlanarWall floor;
+  floor.name = "floor";
+  floor.normal = {0, 0, 1};
+  sim.add_wall(floor);
+  const double e_star = 7e10 / (2.0 * (1.0 - 0.0625));
+  const double elastic = 4.0 / 3.0 * e_star * std::sqrt(r * depth) * depth;
+  const double k = 2.0 * e_star * std::sqrt(r * 0.01 * r);
+  const double gamma = 2.0 * 0.3 * std::sqrt(k * m);
+  // v_n of the wall relative to the sphere, along the normal from the sphere to the wall (-z),
+  // is -v: the dashpot pushes the sphere up by gamma v.
+  EXPECT_NEAR(sim.particles().fz[0], elastic + gamma * v, 1e-10 * (elastic + gamma * v));
+  EXPECT_GT(gamma * v, 0.05 * elastic) << "the dashpot must show in the force";
+}
+
 }  // namespace
 }  // namespace agglo

@@ -134,8 +134,9 @@ int run_stage(const fs::path& app, const std::vector<std::string>& args, bool qu
 // What a user looks at first: the point's headline numbers and where its files are.
 void print_outcome(const fs::path& out) {
   const fs::path compress = out / "compress";
-  const RunSummary s = RunSummary::from_json(
-      nlohmann::json::parse(read_text(compress / "summary.json"), nullptr, false));
+  // A damaged summary is an error here (nlohmann's parse throws), not a line of NaNs.
+  const RunSummary s =
+      RunSummary::from_json(nlohmann::json::parse(read_text(compress / "summary.json")));
   fmt::print("agglo-run: done, in {}/\n", out.string());
   fmt::print("  peak stress   sigma_p/sigma_c = {:.4g} at strain {:.4g}{}\n", s.peak_stress_ratio,
              s.peak_strain, s.peak_found ? "" : " (no peak: the stress was still rising)");

@@ -429,9 +429,10 @@ void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
       const double vn = dot(vc, nw);
       const Vec3 vt = vc - vn * nw;
       const double m = 1.0 / p.inv_mass[i];
-      const double gn = pair_damping(c.damping, c.gamma_n, c.damping_ratio, c.k_n, m);
-      const double gt = tangential_damping(c.damping, c.gamma_t, c.damping_ratio, c.k_n, c.k_t, m);
-      // A wall is a sphere of infinite radius, of the particles' material: R* = r.
+      // A wall is of the particles' material, and R* = r: its dashpots as the pairs' (and the
+      // stability limits') take them, from the laws' stiffness.
+      const Dashpots dashpots = contact_dashpots<Normal, Tangential>(c, r, m);
+      const double gn = dashpots.normal, gt = dashpots.tangential;
       const ContactForceOfLaws law = contact_force<Normal, Tangential>(
           c, Normal::constant(c, r), Tangential::constant(c, r), h);
       const double fe = law.elastic;

@@ -82,7 +82,8 @@ ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
           std::isfinite(c.viscosity) && c.viscosity >= 0))
       throw InputError(r.origin() + ": damaged (contact law)");
   }
-  c.normal_law = c.tangential_law = 0;
+  c.normal_law = law_index<NormalLaws>(LinearNormal::name);
+  c.tangential_law = law_index<TangentialLaws>(LinearTangential::name);
   if (with_contact_laws) {
     c.normal_law = r.get<std::uint8_t>();
     c.tangential_law = r.get<std::uint8_t>();

@@ -171,7 +171,8 @@ void Simulation::report_divergence() const {
       fmt::format(
           "the run diverged at step {}: particle {} (radius {:.3g} m) {} in one step "
           "(velocity {}, force {}). Likely cause: the time step is too large for the "
-          "stiffness or damping (run.dt, contact.k_n, contact.gamma_n; try run.dt = "
+          "stiffness or damping (run.dt, contact.k_n or contact.youngs_modulus, contact.gamma_n; "
+          "try run.dt = "
           "\"auto\"), or a stiffness or force out of range",
           steps_ + 1, p.id[worst], p.radius[worst],
           std::isfinite(moved)

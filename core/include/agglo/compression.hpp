@@ -7,8 +7,9 @@
 //
 // Decisions where SPEC is silent:
 //  - Relaxed means: mean kinetic energy per particle below 1e-4 of the elastic energy of a
-//    cohesive contact at rest, (kappa <R>)^2 / (2 k_n), checked every 100 steps; relaxation stops
-//    at compress.relax_time in any case (run.json says whether it converged).
+//    cohesive contact at rest, (kappa <R>)^2 / (2 k_n) for the paper's spring (the normal law's
+//    energy_at_force() of kappa <R> between two spheres of <R>), checked every 100 steps;
+//    relaxation stops at compress.relax_time in any case (run.json says whether it converged).
 //  - After relaxation the platens are brought back to touch the granule's lowest and highest
 //    surfaces (the liquid draws it in a little), and that gap is h_0 = D, the initial height, used
 //    for the strain, for sigma_zz = 4F / (pi D^2) and for the sphere of radius D/2 - d_max in

@@ -26,7 +26,8 @@
 
 namespace agglo {
 
-// R* of two spheres; a wall is a sphere of infinite radius: R* = r_i.
+// R* of two spheres. Against a wall (a sphere of infinite radius) R* is the sphere's radius:
+// callers pass r_i itself, not this of an infinite r_j (inf / inf).
 inline double effective_radius(double r_i, double r_j) {
   return r_i * r_j / (r_i + r_j);
 }
@@ -47,9 +48,9 @@ struct Stiffnesses {
 template <class Normal, class Tangential>
 Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius) {
   const double depth = kStabilityOverlap * effective_radius;
-  return {Normal::stiffness(c, effective_radius, depth),
-          Tangential::stiffness(c.k_t, Tangential::constant(c, effective_radius),
-                                std::sqrt(depth))};
+  return {
+      Normal::stiffness(c, effective_radius, depth),
+      Tangential::stiffness(c.k_t, Tangential::constant(c, effective_radius), std::sqrt(depth))};
 }
 
 struct Dashpots {
