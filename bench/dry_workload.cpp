@@ -90,8 +90,8 @@ ContactParams contact_params(const RunOptions& o) {
   if (o.model == "hertz") {
     c.normal_law = law_index<NormalLaws>("hertz");
     c.tangential_law = law_index<TangentialLaws>("mindlin");
-    c.youngs_modulus = o.youngs_modulus;
-    c.poisson_ratio = o.poisson_ratio;
+    c.laws.set(kYoungsModulus, o.youngs_modulus);
+    c.laws.set(kPoissonRatio, o.poisson_ratio);
     c.damping = DampingMode::viscous;
     c.gamma_n = c.gamma_t = o.gamma;
   } else if (o.damping_ratio > 0.0) {

@@ -62,7 +62,7 @@ Approach approach(double dt) {
 
   ContactParams params;
   params.kappa = 0.0;
-  params.viscosity = kEta;
+  params.laws.set(kBridgeViscosity, kEta);
   Simulation sim(std::move(p), params, dt, 0.2 * kR);
   LiquidParams liquid;
   liquid.total_volume = std::pow(5 * kH0, 3);  // h_max = 5 h0: the bond holds throughout
@@ -119,7 +119,7 @@ TEST(BridgeViscosity, ItsDashpotAtHMinCountsInTheDampingLimit) {
   EXPECT_NEAR(stability_limits(c, sizes).dt_damping, 2 * m / (12 * 3.5 * 5e-5), 1e-12 * m / 5e-5);
   // eta = 0.05 Pa s: 6 pi eta R*^2 / (0.01 R*) = 600 pi eta R* with R* = 2.5 µm, 2.36e-4 N s/m
   // on the normal channel, beside gamma_n.
-  c.viscosity = 0.05;
+  c.laws.set(kBridgeViscosity, 0.05);
   const double gv = 600 * kPi * 0.05 * 2.5e-6;
   EXPECT_NEAR(stability_limits(c, sizes).dt_damping, 2 * m / (12 * (5e-5 + gv)), 1e-12 * m / gv);
 }

@@ -21,6 +21,7 @@
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/peak.hpp"
 #include "scenes.hpp"
@@ -209,12 +210,13 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
                  (hertz_mindlin ? " hertz mindlin" : ""));
     Config c = small_config();
     c.capillary.law = law;
-    c.capillary.viscosity = viscosity;
+    c.law_parameters.set(kBridgeViscosity, viscosity);
     if (hertz_mindlin) {
       c.contact.normal = "hertz";
       c.contact.tangential = "mindlin";
       c.contact.damping = DampingMode::viscous;
-      c.contact.youngs_modulus = 1e9;  // a softer material: a step not far below the springs'
+      c.law_parameters.set(kYoungsModulus,
+                           1e9);  // a softer material: a step not far below the springs'
       c.run.dt = std::nullopt;
     }
     c.compress.platen_speed = 0.05;
@@ -243,7 +245,8 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
-// before the bridge laws, asm3-willett-viscous-file and asm4-hertz-mindlin-file, interrupted runs
+// before the bridge laws, asm3-willett-viscous-file, asm4-hertz-mindlin-file and
+// asm5-named-law-parameters-file, interrupted runs
 // of a 13-particle granule; byte 0 is the fuzz target's kind): the old one resumes as the paper's
 // law without viscosity, the newer ones with the laws and viscosity they were run with.
 ContactParams resumed_params(const std::string& seed_name) {
@@ -262,11 +265,11 @@ ContactParams resumed_params(const std::string& seed_name) {
 TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   const ContactParams old = resumed_params("asm2-interrupted-file");
   EXPECT_EQ(old.bridge_law, bridge_law_index("richefeu"));
-  EXPECT_EQ(old.viscosity, 0.0);
+  EXPECT_EQ(old.laws[kBridgeViscosity], 0.0);
   EXPECT_EQ(old.kappa, 0.45);
   const ContactParams willett = resumed_params("asm3-willett-viscous-file");
   EXPECT_EQ(willett.bridge_law, bridge_law_index("willett"));
-  EXPECT_EQ(willett.viscosity, 1e-3);
+  EXPECT_EQ(willett.laws[kBridgeViscosity], 1e-3);
   EXPECT_EQ(willett.surface_tension, 0.072);
   // Both from before the contact laws: the paper's springs.
   for (const ContactParams& c : {old, willett}) {
@@ -278,9 +281,18 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   const ContactParams hertz = resumed_params("asm4-hertz-mindlin-file");
   EXPECT_EQ(hertz.normal_law, law_index<NormalLaws>("hertz"));
   EXPECT_EQ(hertz.tangential_law, law_index<TangentialLaws>("mindlin"));
-  EXPECT_EQ(hertz.youngs_modulus, 7e10);
-  EXPECT_EQ(hertz.poisson_ratio, 0.25);
+  EXPECT_EQ(hertz.laws[kYoungsModulus], 7e10);
+  EXPECT_EQ(hertz.laws[kPoissonRatio], 0.25);
   EXPECT_EQ(hertz.damping, DampingMode::capped);
+  EXPECT_EQ(hertz.laws[kLambdaPrefactor], 0.9);  // ASM4 held c_lambda among the fixed fields
+  // asm5-named-law-parameters-file: the same cluster under Hertz and Mindlin with c_lambda 0.85
+  // and eta 1e-3, the laws' parameters saved by name (ASM5).
+  const ContactParams named = resumed_params("asm5-named-law-parameters-file");
+  EXPECT_EQ(named.normal_law, law_index<NormalLaws>("hertz"));
+  EXPECT_EQ(named.tangential_law, law_index<TangentialLaws>("mindlin"));
+  EXPECT_EQ(named.laws[kLambdaPrefactor], 0.85);
+  EXPECT_EQ(named.laws[kBridgeViscosity], 1e-3);
+  EXPECT_EQ(named.laws[kYoungsModulus], 7e10);
 }
 
 class DamagedCheckpoint : public ::testing::Test {

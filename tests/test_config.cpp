@@ -15,6 +15,9 @@
 #include "agglo/config.hpp"
 #include "agglo/contact_params.hpp"
 #include "agglo/errors.hpp"
+#include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/elastic_material.hpp"
 #include "cli.hpp"
 
 namespace agglo {
@@ -94,7 +97,7 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_FALSE(c.capillary.kappa.has_value());
   EXPECT_EQ(c.capillary.surface_tension, 0.072);
   EXPECT_EQ(c.capillary.contact_angle, 0.0);
-  EXPECT_EQ(c.capillary.lambda_prefactor, 0.9);
+  EXPECT_EQ(c.law_parameters[kLambdaPrefactor], 0.9);
   EXPECT_EQ(c.liquid.volume_ratio, 0.018);
   EXPECT_EQ(c.liquid.mode, LiquidMode::uniform);
   EXPECT_EQ(c.liquid.update_every, 1);
@@ -365,8 +368,8 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
            "contact.youngs_modulus=1e9", "contact.poisson_ratio=0.3"});
   EXPECT_EQ(hertz.contact.normal, "hertz");
   EXPECT_EQ(hertz.contact.tangential, "mindlin");
-  EXPECT_EQ(hertz.contact.youngs_modulus, 1e9);
-  EXPECT_EQ(hertz.contact.poisson_ratio, 0.3);
+  EXPECT_EQ(hertz.law_parameters[kYoungsModulus], 1e9);
+  EXPECT_EQ(hertz.law_parameters[kPoissonRatio], 0.3);
   EXPECT_EQ(parse_config(to_toml(hertz), "resolved"), hertz);
   // Left out of the resolved configuration at their defaults: records written before the laws
   // existed still match.
@@ -667,7 +670,7 @@ TEST(ConfigToml, RoundTripIsExact) {
   c.capillary.kappa = 2.0 / 3.0;
   c.capillary.contact_angle = std::nextafter(std::numbers::pi / 2, 0.0);
   c.capillary.law = "willett";
-  c.capillary.viscosity = 1.0 / 7.0;
+  c.law_parameters.set(kBridgeViscosity, 1.0 / 7.0);
   c.liquid.mode = LiquidMode::local;
   c.liquid.update_every = 7;
   c.compress.platen_speed = 0.047;

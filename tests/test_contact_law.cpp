@@ -148,7 +148,7 @@ TEST(ContactLaw, WillettBridgeMatchesItsClosedForm) {
     c.surface_tension = 0.072;
     c.contact_angle = row.theta;
     c.kappa = 99.0;  // not Willett's: must not be read
-    c.lambda_prefactor = 99.0;
+    c.laws.set(kLambdaPrefactor, 99.0);
     const BridgeConstants b = WillettBridge::constants(c, kRi, row.r_j);
     const auto force = [&](double h) {
       return bridge_force<WillettBridge>(b, h, kBondVolume, row.theta);
@@ -179,7 +179,7 @@ TEST(ContactLaw, BridgeLawsAreListedByName) {
   // Richefeu through the law list gives eq. 2 of the functions above, bit for bit.
   ContactParams c;
   c.kappa = kKappa;
-  c.lambda_prefactor = 0.9;
+  c.laws.set(kLambdaPrefactor, 0.9);
   for (const BridgeCase& k : kCases) {
     const double h_max = rupture_distance(k.theta, kBondVolume);
     const double lambda = decay_length(0.9, kRi, k.r_j, kBondVolume);

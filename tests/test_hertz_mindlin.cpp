@@ -24,8 +24,8 @@ ContactParams hertz_mindlin() {
   c.normal_law = law_index<NormalLaws>("hertz");
   c.tangential_law = law_index<TangentialLaws>("mindlin");
   c.damping = DampingMode::viscous;
-  c.youngs_modulus = 7e10;
-  c.poisson_ratio = 0.25;
+  c.laws.set(kYoungsModulus, 7e10);
+  c.laws.set(kPoissonRatio, 0.25);
   return c;
 }
 

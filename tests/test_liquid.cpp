@@ -377,7 +377,7 @@ TEST(CapillaryOfBond, AgreesWithEquations2To4WrittenOut) {
                                              : 0.0;
         ContactParams params;
         params.kappa = kappa;
-        params.lambda_prefactor = c;
+        params.laws.set(kLambdaPrefactor, c);
         const double force =
             bridge_force<RichefeuBridge>(RichefeuBridge::constants(params, ri, rj), h, v, theta);
         EXPECT_NEAR(force, expected, 1e-13 * kappa * ri)

@@ -51,10 +51,10 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   r.capillary = fc;
   // The bridge's lubrication last (lubrication_forces_of_chunk), on v_n = (v_j - v_i) . n.
   const auto add_lubrication = [&] {
-    if (!(bond_volume > 0.0 && c.viscosity > 0.0)) return;
+    if (!(bond_volume > 0.0 && c.laws[kBridgeViscosity] > 0.0)) return;
     const double vn =
         (p.vx[j] - p.vx[i]) * n.x + (p.vy[j] - p.vy[i]) * n.y + (p.vz[j] - p.vz[i]) * n.z;
-    const double fv = lubrication_force(lubrication_constants(c.viscosity, ri, rj), vn, h);
+    const double fv = lubrication_force(lubrication_constants(c.laws[kBridgeViscosity], ri, rj), vn, h);
     r.lubrication = fv;
     r.normal += fv;
     r.force = {r.force.x + fv * n.x, r.force.y + fv * n.y, r.force.z + fv * n.z};
@@ -118,7 +118,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   c.damping_ratio = 0.7;
   c.contact_angle = 0.2;
   if (wet) c.bridge_law = bridge_law_index(law);
-  if (with("viscosity")) c.viscosity = 1e-3;
+  if (with("viscosity")) c.laws.set(kBridgeViscosity, 1e-3);
   if (with("hertz")) c.normal_law = law_index<NormalLaws>("hertz");
   if (with("mindlin")) c.tangential_law = law_index<TangentialLaws>("mindlin");
   // Hertz or Mindlin alone with constant dashpots (5e-6 N s/m: below the springs here, so
@@ -178,7 +178,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     const bool bond = before.bond_volume[q] > 0.0;
     stretched += bond && !contact && r.capillary < 0.0;
     ruptured += bond && !contact && r.capillary == 0.0;
-    lubricated += bond && c.viscosity > 0.0 && r.lubrication != 0.0;
+    lubricated += bond && c.laws[kBridgeViscosity] > 0.0 && r.lubrication != 0.0;
     sliding += r.sliding;
     SCOPED_TRACE(::testing::Message() << "pair " << q << (contact ? " in contact" : " apart"));
     EXPECT_EQ(out.gap[q], r.gap);
@@ -218,7 +218,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     EXPECT_GT(bonded, pairs.size() / 2);
     EXPECT_GT(stretched, 50u) << "bridges stretched within their rupture distance";
     EXPECT_GT(ruptured, 50u) << "bonds beyond their rupture distance";
-    if (c.viscosity > 0.0) {
+    if (c.laws[kBridgeViscosity] > 0.0) {
       EXPECT_GT(lubricated, bonded / 2) << "bonds with a lubrication force";
     }
   }

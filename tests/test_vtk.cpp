@@ -31,6 +31,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/io/pvd.hpp"
 #include "agglo/io/vtk_writer.hpp"
+#include "agglo/laws/bridge_richefeu.hpp"
 #include "agglo/stepper.hpp"
 #include "app_runner.hpp"
 #include "scenes.hpp"
@@ -120,7 +121,7 @@ std::unique_ptr<Simulation> hand_built_scene() {
   c.friction = kMu;
   c.kappa = kKappa;
   c.contact_angle = 0.0;
-  c.lambda_prefactor = kLambda;
+  c.laws.set(kLambdaPrefactor, kLambda);
   auto sim = std::make_unique<Simulation>(std::move(p), c, 1e-10, 6e-7);
   PlanarWall left;
   left.name = "left";

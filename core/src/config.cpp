@@ -506,21 +506,32 @@ Key law_key(std::string_view name, S Config::*section, std::string S::*field) {
   return key;
 }
 
-// Young's modulus and Poisson's ratio: read by the Hertz and Mindlin laws only, added after
-// studies were run, so left out of to_toml at their defaults.
-Key elastic_constant_key(std::string_view name, double ContactConfig::*field, Range range,
-                         std::string_view unit) {
-  Key key = real_key(name, &Config::contact, field, range, unit);
-  key.omitted_at_default = true;
+// A parameter that a law declares in its own file (laws/law_parameter.hpp), its key with the
+// default, range, unit and line of doc written there.
+Key law_parameter_key(const LawParameter& p) {
+  const Range range{p.lo, p.hi, p.lo_open, p.hi_open, p.allowed};
+  Key key{p.key,
+          [&p, range](Config& c, const toml::node& n, const Source& s) {
+            c.law_parameters.set(p, read_double(n, s, range, p.unit));
+          },
+          [&p](const Config& c) -> std::optional<std::string> {
+            return format_double(c.law_parameters[p]);
+          }};
+  key.omitted_at_default = !p.recorded_at_default;
+  key.allowed = fmt::format("a number {}{}", p.allowed, unit_suffix(p.unit));
+  key.doc = p.doc;
   return key;
 }
 
-// capillary.viscosity: added after studies were run, so left out of to_toml at its default.
-Key viscosity_key() {
-  Key key =
-      real_key("viscosity", &Config::capillary, &CapillaryConfig::viscosity, non_negative, "Pa s");
-  key.omitted_at_default = true;
-  return key;
+// The sections of the schema, each followed by the laws' parameters that belong to it.
+std::vector<Section> with_law_parameters(std::vector<Section> sections) {
+  for (const LawParameter* p : law_parameters()) {
+    const auto section = std::find_if(sections.begin(), sections.end(),
+                                      [&](const Section& s) { return s.name == p->section; });
+    if (section == sections.end()) std::abort();  // a law's key in no section: a programming error
+    section->keys.push_back(law_parameter_key(*p));
+  }
+  return sections;
 }
 
 std::vector<Section> make_schema() {
@@ -554,12 +565,7 @@ std::vector<Section> make_schema() {
             "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; SPEC "
             "§2, \"Other laws\")"),
         doc(law_key<TangentialLaws>("tangential", &C::contact, &ContactConfig::tangential),
-            "the tangential stiffness: the paper's constant k_t, or Mindlin's 8 G* a"),
-        doc(elastic_constant_key("youngs_modulus", &ContactConfig::youngs_modulus, positive, "Pa"),
-            "Young's modulus E of the particles (and walls) for Hertz and Mindlin"),
-        doc(elastic_constant_key("poisson_ratio", &ContactConfig::poisson_ratio,
-                                 Range{0.0, 0.5, false, true, "in [0, 0.5)"}, ""),
-            "Poisson's ratio nu for Hertz and Mindlin")}},
+            "the tangential stiffness: the paper's constant k_t, or Mindlin's 8 G* a")}},
       {"capillary",
        {doc(law_key<BridgeLaws>("law", &C::capillary, &CapillaryConfig::law),
             "the capillary bridge's force law: the paper's (eq. 2-4) or Willett et al.'s"),
@@ -572,13 +578,7 @@ std::vector<Section> make_schema() {
             "gamma_s: sets sigma_c = gamma_s / <R>, kappa's default and Willett's force"),
         doc(real_key("contact_angle", &C::capillary, &CapillaryConfig::contact_angle,
                      Range{0.0, half_pi, false, true, "in [0, pi/2)"}, "rad"),
-            "theta: the rupture distance (eq. 3) and cos(theta) of the force"),
-        doc(viscosity_key(),
-            "eta of the bridges' lubrication force (SPEC §2, \"Other laws\"); 0: none, the "
-            "paper's model"),
-        doc(real_key("lambda_prefactor", &C::capillary, &CapillaryConfig::lambda_prefactor,
-                     positive, ""),
-            "c_lambda of the paper's decay length (eq. 4, the paper's alpha)")}},
+            "theta: the rupture distance (eq. 3) and cos(theta) of the force")}},
       {"liquid",
        {doc(choice_key("amount", &C::liquid, &LiquidConfig::amount, amount_choices),
             "how the total liquid V_L is given (SPEC §3)"),
@@ -664,7 +664,7 @@ std::vector<Section> make_schema() {
 }
 
 const std::vector<Section>& schema() {
-  static const std::vector<Section> sections = make_schema();
+  static const std::vector<Section> sections = with_law_parameters(make_schema());
   return sections;
 }
 

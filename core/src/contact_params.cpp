@@ -16,14 +16,11 @@ ContactParams::ContactParams(const Config& c)
       damping_ratio(c.contact.damping_ratio),
       normal_law(law_index<NormalLaws>(c.contact.normal)),
       tangential_law(law_index<TangentialLaws>(c.contact.tangential)),
-      youngs_modulus(c.contact.youngs_modulus),
-      poisson_ratio(c.contact.poisson_ratio),
       bridge_law(bridge_law_index(c.capillary.law)),
       kappa(c.capillary.kappa_value()),
       surface_tension(c.capillary.surface_tension),
       contact_angle(c.capillary.contact_angle),
-      lambda_prefactor(c.capillary.lambda_prefactor),
-      viscosity(c.capillary.viscosity) {
+      laws(c.law_parameters) {
   // load_config refuses an unknown law; a Config built in code may still hold one.
   if (bridge_law == kBridgeLawCount)
     throw InputError("capillary.law: no bridge law \"" + c.capillary.law + "\"");

@@ -1,4 +1,5 @@
 #include "agglo/cost_estimate.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 
 #include <string>
@@ -154,7 +155,7 @@ Throughput measure_throughput(const Config& config, int particles, int threads, 
   {
     ContactParams dry = ContactParams::from(config);
     dry.friction = config.pack.friction;
-    dry.viscosity = 0.0;  // as agglo-pack: no liquid, and the paper's springs
+    dry.laws.set(kBridgeViscosity, 0.0);  // as agglo-pack: no liquid, and the paper's springs
     dry.normal_law = law_index<NormalLaws>(LinearNormal::name);
     dry.tangential_law = law_index<TangentialLaws>(LinearTangential::name);
     Simulation sim(granule, dry, 1e-9, Simulation::default_skin(granule));

@@ -13,6 +13,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/fire.hpp"
 #include "agglo/geometry.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/overlap.hpp"
@@ -332,7 +333,7 @@ PackResult make_packing(const Config& config, const PackTuning& tuning,
   const auto compaction_start = std::chrono::steady_clock::now();
   ContactParams contact = ContactParams::from(config);
   contact.friction = config.pack.friction;  // cohesion is off: no liquid is ever activated,
-  contact.viscosity = 0.0;                  // so no bridge and no lubrication either
+  contact.laws.set(kBridgeViscosity, 0.0);  // so no bridge and no lubrication either
   // A packing is a geometry: it is made with the paper's springs whatever contact laws the
   // compression takes (contact.normal, contact.tangential), so that every law crushes the same
   // granules.

@@ -46,14 +46,14 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
             tangential_constant[q] = Tangential::constant(c, r_eff);
         }
       });
-  const bool viscous = c.viscosity > 0.0;
+  const bool viscous = c.laws[kBridgeViscosity] > 0.0;
   lubrication.resize(viscous ? np : 0);
   lubrication_gap.resize(viscous ? np : 0);
   if (viscous) {
 #pragma omp parallel for schedule(static)
     for (std::size_t q = 0; q < np; ++q) {
       const LubricationConstants l =
-          lubrication_constants(c.viscosity, p.radius[first[q]], p.radius[second[q]]);
+          lubrication_constants(c.laws[kBridgeViscosity], p.radius[first[q]], p.radius[second[q]]);
       lubrication[q] = l.coefficient;
       lubrication_gap[q] = l.gap_floor;
     }

@@ -5,11 +5,14 @@
 // liquid, the clock and the list's range. The pair list itself is rebuilt on load: which extra
 // pairs a list holds never changes a force (a pair out of reach adds an exact zero), and the
 // contact state follows the pair keys, so the resumed run is bitwise the uninterrupted one.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 
 #include "agglo/io/binary.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/stepper.hpp"
 
@@ -17,7 +20,10 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d34;  // "ASM4"
+constexpr std::uint32_t kStateTag = 0x41534d35;  // "ASM5"
+// Written before the laws' parameters were saved by name: c_lambda among the contact's numbers,
+// eta after gamma_s, E and nu after the laws.
+constexpr std::uint32_t kStateTagFixedLawFields = 0x41534d34;  // "ASM4"
 // Written before the normal and tangential laws were saved: read as the paper's springs.
 constexpr std::uint32_t kStateTagLinearOnly = 0x41534d33;  // "ASM3"
 // Written before the bridge law, gamma_s and eta were saved as well: read as the paper's law
@@ -45,42 +51,73 @@ Vec3 get_vec3(io::BinaryReader& r) {
 }
 
 // Field by field, so no padding byte reaches the file: two identical runs write identical bytes.
+// The laws' own parameters go by name (laws/law_parameter.hpp), so a law that brings one needs
+// no change here.
 void put_params(io::BinaryWriter& w, const ContactParams& c) {
-  for (double v : {c.k_n, c.k_t, c.gamma_n, c.gamma_t, c.friction, c.damping_ratio, c.kappa,
-                   c.contact_angle, c.lambda_prefactor})
+  for (double v :
+       {c.k_n, c.k_t, c.gamma_n, c.gamma_t, c.friction, c.damping_ratio, c.kappa, c.contact_angle})
     w.put(v);
   w.put(static_cast<std::uint8_t>(c.damping));
   w.put(static_cast<std::uint8_t>(c.bridge_law));
   w.put(c.surface_tension);
-  w.put(c.viscosity);
   w.put(static_cast<std::uint8_t>(c.normal_law));
   w.put(static_cast<std::uint8_t>(c.tangential_law));
-  w.put(c.youngs_modulus);
-  w.put(c.poisson_ratio);
+  const std::vector<const LawParameter*>& parameters = law_parameters();
+  w.put<std::uint64_t>(parameters.size());
+  for (const LawParameter* p : parameters) {
+    w.put_string(p->name());
+    w.put(c.laws[*p]);
+  }
 }
+
+// A law parameter read from a checkpoint, checked against the range its law declares.
+void read_law_parameter(io::BinaryReader& r, ContactParams& c, const LawParameter& p) {
+  const double value = r.get<double>();
+  if (!(std::isfinite(value) && p.admits(value)))
+    throw InputError(fmt::format("{}: damaged ({} = {})", r.origin(), p.name(), value));
+  c.laws.set(p, value);
+}
+
+// The parameters by name (ASM5); one this build's laws do not declare is refused by name, one the
+// file lacks (a checkpoint from before its law) keeps its default.
+void read_named_law_parameters(io::BinaryReader& r, ContactParams& c) {
+  const auto count = r.get<std::uint64_t>();
+  if (count > 1000) throw InputError(r.origin() + ": damaged (law parameters)");
+  for (std::uint64_t k = 0; k < count; ++k) {
+    const std::string name = r.get_string();
+    const LawParameter* p = find_law_parameter(name);
+    if (p == nullptr)
+      throw InputError(
+          fmt::format("{}: written with the law parameter {}, which no law of this build declares",
+                      r.origin(), name));
+    read_law_parameter(r, c, *p);
+  }
+}
+
 ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
+  const bool named_parameters = tag == kStateTag;
   const bool with_bridge_law = tag != kStateTagRichefeuOnly;
-  const bool with_contact_laws = tag == kStateTag;
-  ContactParams c;
+  const bool with_contact_laws = tag == kStateTag || tag == kStateTagFixedLawFields;
+  ContactParams c;  // every law parameter at its default, until read
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
-                    &c.contact_angle, &c.lambda_prefactor}) {
+                    &c.contact_angle}) {
     *v = r.get<double>();
     if (!(std::isfinite(*v) && *v >= 0)) throw InputError(r.origin() + ": damaged (contact law)");
   }
+  if (!named_parameters) read_law_parameter(r, c, kLambdaPrefactor);
   const auto mode = r.get<std::uint8_t>();
   if (mode > static_cast<std::uint8_t>(DampingMode::capped_per_mode))
     throw InputError(r.origin() + ": damaged (damping mode)");
   c.damping = static_cast<DampingMode>(mode);
   c.bridge_law = 0;
-  c.viscosity = 0.0;
+  c.laws.set(kBridgeViscosity, 0.0);
   if (with_bridge_law) {
     c.bridge_law = r.get<std::uint8_t>();
     if (c.bridge_law >= kBridgeLawCount) throw InputError(r.origin() + ": damaged (bridge law)");
     c.surface_tension = r.get<double>();
-    c.viscosity = r.get<double>();
-    if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0 &&
-          std::isfinite(c.viscosity) && c.viscosity >= 0))
+    if (!(std::isfinite(c.surface_tension) && c.surface_tension >= 0))
       throw InputError(r.origin() + ": damaged (contact law)");
+    if (!named_parameters) read_law_parameter(r, c, kBridgeViscosity);
   }
   c.normal_law = law_index<NormalLaws>(LinearNormal::name);
   c.tangential_law = law_index<TangentialLaws>(LinearTangential::name);
@@ -90,12 +127,12 @@ ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
     if (c.normal_law >= std::tuple_size_v<NormalLaws> ||
         c.tangential_law >= std::tuple_size_v<TangentialLaws>)
       throw InputError(r.origin() + ": damaged (contact law)");
-    c.youngs_modulus = r.get<double>();
-    c.poisson_ratio = r.get<double>();
-    if (!(std::isfinite(c.youngs_modulus) && c.youngs_modulus > 0 && c.poisson_ratio >= 0 &&
-          c.poisson_ratio < 0.5))
-      throw InputError(r.origin() + ": damaged (contact law)");
+    if (!named_parameters) {
+      read_law_parameter(r, c, kYoungsModulus);
+      read_law_parameter(r, c, kPoissonRatio);
+    }
   }
+  if (named_parameters) read_named_law_parameters(r, c);
   return c;
 }
 void put_liquid_params(io::BinaryWriter& w, const LiquidParams& p) {
@@ -188,7 +225,8 @@ struct SimulationCodec {
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
     const auto tag = r.get<std::uint32_t>();
-    if (tag != kStateTag && tag != kStateTagLinearOnly && tag != kStateTagRichefeuOnly)
+    if (tag != kStateTag && tag != kStateTagFixedLawFields && tag != kStateTagLinearOnly &&
+        tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
     ParticleStore p;
     each_field(p, [&](auto& v) { r.get_vector(v); });

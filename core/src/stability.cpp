@@ -78,7 +78,8 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
         out.capped.push_back({r, q, gn, gt});
       // The bridges' lubrication adds its dashpot at h_min to the normal channel (walls are dry).
       const double gv =
-          q == kWall ? 0.0 : lubrication_damping(lubrication_constants(c.viscosity, r, q));
+          q == kWall ? 0.0
+                     : lubrication_damping(lubrication_constants(c.laws[kBridgeViscosity], r, q));
       const int z = max_contacts(r, q);
       const double rate = z * std::max(gn + gv, kSphereTangentialMobility * gt) / m;
       const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
@@ -95,10 +96,10 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
   // at an overlap of kStabilityOverlap R* (laws/contact.hpp). (At a wall R* and m* both double:
   // the same limit.)
   Stiffnesses stiffness{};
-  with_contact_laws(c.normal_law, c.tangential_law,
-                    [&]<class Normal, class Tangential>(Normal, Tangential) {
-                      stiffness = reference_stiffness<Normal, Tangential>(c, effective_radius(r, r));
-                    });
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        stiffness = reference_stiffness<Normal, Tangential>(c, effective_radius(r, r));
+      });
   const double k_n = stiffness.normal, k_t = stiffness.tangential;
   const double k = s.tangential ? std::max(k_n, kSphereTangentialMobility * k_t) : k_n;
   out.dt_spring = spring_safety * std::sqrt(m_eff / k);
@@ -118,6 +119,7 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
     return out;
   }
   const double dt = *requested;
+  const double viscosity = c.laws[kBridgeViscosity];
   const std::string ways_out =
       "Ways out: run.dt = \"auto\" (the largest stable step), a smaller run.dt, "
       "contact.damping = \"capped\" (gamma limited to 2 zeta sqrt(k m*) where it is overdamped) "
@@ -129,10 +131,10 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
         "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}",
         dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping, to_string(c.damping),
         c.gamma_n, c.gamma_t,
-        c.viscosity > 0.0
-            ? fmt::format(", the bridges' lubrication capillary.viscosity = {:g} Pa s", c.viscosity)
+        viscosity > 0.0
+            ? fmt::format(", the bridges' lubrication capillary.viscosity = {:g} Pa s", viscosity)
             : "",
-        ways_out, c.viscosity > 0.0 ? ", or a smaller capillary.viscosity" : ""));
+        ways_out, viscosity > 0.0 ? ", or a smaller capillary.viscosity" : ""));
   }
   if (dt > out.dt_spring) {
     throw InputError(

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "agglo/laws/law_parameter.hpp"
+
 namespace agglo {
 
 // SPEC §2's spring limit dt <= 0.1 sqrt(m*/k): 31 steps a contact duration (run.spring_safety).
@@ -35,8 +37,6 @@ struct ContactConfig {
   double damping_ratio = 1.0;         // zeta for "ratio", zeta_cap for "capped", > 0
   std::string normal = "linear";      // the normal law, a name of laws/contact_laws.hpp's list
   std::string tangential = "linear";  // the tangential law, likewise
-  double youngs_modulus = 7e10;       // E of Hertz and Mindlin (Pa), > 0; glass
-  double poisson_ratio = 0.25;        // nu of Hertz and Mindlin, in [0, 0.5); glass
   bool operator==(const ContactConfig&) const = default;
 };
 
@@ -45,10 +45,7 @@ struct CapillaryConfig {
   std::optional<double> kappa;   // capillary prefactor (N/m), >= 0; default 2 pi gamma_s cos(theta)
   double surface_tension = 0.072;  // gamma_s (N/m), >= 0
   double contact_angle = 0.0;      // theta (rad), in [0, pi/2)
-  double lambda_prefactor = 0.9;   // c_lambda of SPEC §2 (the paper's "alpha" of eq. 4), > 0
-  double viscosity =
-      0.0;  // eta of the bridge's lubrication force (Pa s), >= 0; 0: none (the paper)
-  double kappa_value() const;  // kappa if set, else 2 pi gamma_s cos(theta)
+  double kappa_value() const;      // kappa if set, else 2 pi gamma_s cos(theta)
   bool operator==(const CapillaryConfig&) const = default;
 };
 
@@ -145,6 +142,11 @@ struct Config {
   RunConfig run;
   StudyConfig study;
   SlurmConfig slurm;
+  // The parameters the laws own (laws/law_parameter.hpp), keys of [contact] and [capillary]:
+  // contact.youngs_modulus and contact.poisson_ratio (Hertz, Mindlin), capillary.lambda_prefactor
+  // (the paper's bridge), capillary.viscosity (the bridges' lubrication), each declared with its
+  // default and range in its law's file.
+  LawParameterValues law_parameters;
   bool operator==(const Config&) const = default;
 };
 

@@ -7,8 +7,9 @@
 namespace agglo {
 
 struct ContactParams {
-  // The configuration's defaults (config.hpp: the one place a default is written), so a
-  // ContactParams made in code and a run with an empty configuration agree.
+  // The configuration's defaults (config.hpp, and for the laws' own parameters their law's file:
+  // each default is written once), so a ContactParams made in code and a run with an empty
+  // configuration agree.
   ContactParams() : ContactParams(Config{}) {}
   explicit ContactParams(const Config& config);
   static ContactParams from(const Config& config) { return ContactParams(config); }
@@ -20,14 +21,11 @@ struct ContactParams {
   double damping_ratio;        // zeta ("ratio") or zeta_cap ("capped")
   std::size_t normal_law;      // contact.normal as its index in NormalLaws (laws/contact_laws.hpp)
   std::size_t tangential_law;  // contact.tangential as its index in TangentialLaws
-  double youngs_modulus;       // E (Pa) of the Hertz and Mindlin laws
-  double poisson_ratio;        // nu
   std::size_t bridge_law;      // capillary.law as its index in BridgeLaws (laws/bridge_laws.hpp)
   double kappa;                // capillary prefactor (N/m)
   double surface_tension;      // gamma_s (N/m)
   double contact_angle;        // (rad)
-  double lambda_prefactor;     // c_lambda
-  double viscosity;            // eta of the bridges' lubrication force (Pa s); 0: none
+  LawParameterValues laws;     // the laws' own parameters (laws/law_parameter.hpp)
 };
 
 }  // namespace agglo

@@ -2,22 +2,25 @@
 // Hertz's normal force between elastic spheres of one material (SPEC §2, "Other laws"; as LAMMPS's
 // pair_style granular hertz/material):
 //   f_e = (4/3) E* a delta,  a = sqrt(R* delta),  delta = -h,  E* = E / (2 (1 - nu^2)),
-// so f_e = K delta^(3/2) with the pair's constant K = (4/3) E* sqrt(R*). Keys:
-// contact.youngs_modulus (E), contact.poisson_ratio (nu).
+// so f_e = K delta^(3/2) with the pair's constant K = (4/3) E* sqrt(R*). Its parameters: E and nu
+// (laws/elastic_material.hpp: contact.youngs_modulus, contact.poisson_ratio).
 #include <cmath>
 #include <string_view>
 
 #include "agglo/contact_params.hpp"
+#include "agglo/laws/elastic_material.hpp"
 
 namespace agglo {
 
 // E* of two bodies of the material (a wall is of the particles' material).
 inline double hertz_modulus(const ContactParams& c) {
-  return c.youngs_modulus / (2.0 * (1.0 - c.poisson_ratio * c.poisson_ratio));
+  const double nu = c.laws[kPoissonRatio];
+  return c.laws[kYoungsModulus] / (2.0 * (1.0 - nu * nu));
 }
 
 struct HertzNormal {
   static constexpr std::string_view name = "hertz";
+  static constexpr const LawParameter* parameters[] = {&kYoungsModulus, &kPoissonRatio};
   static constexpr bool per_pair = true;
   static constexpr bool needs_root = true;
   static double constant(const ContactParams& c, double effective_radius) {

@@ -2,21 +2,24 @@
 // Mindlin's tangential stiffness of a Hertz contact (SPEC §2, "Other laws"; as LAMMPS's
 // pair_style granular tangential mindlin): k_t = 8 G* a, a = sqrt(R* delta),
 // G* = E / (4 (2 - nu) (1 + nu)) for two bodies of one material; the pair's constant is
-// 8 G* sqrt(R*). The spring's history and the Coulomb test are eq. 5's. Keys:
-// contact.youngs_modulus, contact.poisson_ratio.
+// 8 G* sqrt(R*). The spring's history and the Coulomb test are eq. 5's. Its parameters: E and nu
+// (laws/elastic_material.hpp), as Hertz's.
 #include <cmath>
 #include <string_view>
 
 #include "agglo/contact_params.hpp"
+#include "agglo/laws/elastic_material.hpp"
 
 namespace agglo {
 
 inline double mindlin_modulus(const ContactParams& c) {
-  return c.youngs_modulus / (4.0 * (2.0 - c.poisson_ratio) * (1.0 + c.poisson_ratio));
+  const double nu = c.laws[kPoissonRatio];
+  return c.laws[kYoungsModulus] / (4.0 * (2.0 - nu) * (1.0 + nu));
 }
 
 struct MindlinTangential {
   static constexpr std::string_view name = "mindlin";
+  static constexpr const LawParameter* parameters[] = {&kYoungsModulus, &kPoissonRatio};
   static constexpr bool per_pair = true;
   static constexpr bool needs_root = true;
   static double constant(const ContactParams& c, double effective_radius) {
