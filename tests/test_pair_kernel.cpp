@@ -54,7 +54,8 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
     if (!(bond_volume > 0.0 && c.laws[kBridgeViscosity] > 0.0)) return;
     const double vn =
         (p.vx[j] - p.vx[i]) * n.x + (p.vy[j] - p.vy[i]) * n.y + (p.vz[j] - p.vz[i]) * n.z;
-    const double fv = lubrication_force(lubrication_constants(c.laws[kBridgeViscosity], ri, rj), vn, h);
+    const double fv =
+        lubrication_force(lubrication_constants(c.laws[kBridgeViscosity], ri, rj), vn, h);
     r.lubrication = fv;
     r.normal += fv;
     r.force = {r.force.x + fv * n.x, r.force.y + fv * n.y, r.force.z + fv * n.z};

@@ -29,31 +29,33 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
       bridge_shape_b[q] = b.shape_b;
     }
   });
-  with_contact_laws(
-      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
-        normal_constant.resize(Normal::per_pair ? np : 0);
-        tangential_constant.resize(Tangential::per_pair ? np : 0);
+  with_contact_laws(c.normal_law, c.tangential_law,
+                    [&]<class Normal, class Tangential>(Normal, Tangential) {
+                      normal_constant.resize(Normal::per_pair ? np : 0);
+                      tangential_constant.resize(Tangential::per_pair ? np : 0);
 #pragma omp parallel for schedule(static)
-        for (std::size_t q = 0; q < np; ++q) {
-          const int i = first[q], j = second[q];
-          const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-          const double r_eff = effective_radius(p.radius[i], p.radius[j]);
-          const Dashpots d = contact_dashpots<Normal, Tangential>(c, r_eff, m_eff);
-          gamma_n[q] = d.normal;
-          gamma_t[q] = d.tangential;
-          if constexpr (Normal::per_pair) normal_constant[q] = Normal::constant(c, r_eff);
-          if constexpr (Tangential::per_pair)
-            tangential_constant[q] = Tangential::constant(c, r_eff);
-        }
-      });
-  const bool viscous = c.laws[kBridgeViscosity] > 0.0;
+                      for (std::size_t q = 0; q < np; ++q) {
+                        const int i = first[q], j = second[q];
+                        const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+                        const double r_eff = effective_radius(p.radius[i], p.radius[j]);
+                        const Dashpots d = contact_dashpots<Normal, Tangential>(c, r_eff, m_eff);
+                        gamma_n[q] = d.normal;
+                        gamma_t[q] = d.tangential;
+                        if constexpr (Normal::per_pair)
+                          normal_constant[q] = Normal::constant(c, r_eff);
+                        if constexpr (Tangential::per_pair)
+                          tangential_constant[q] = Tangential::constant(c, r_eff);
+                      }
+                    });
+  const double viscosity = c.laws[kBridgeViscosity];
+  const bool viscous = viscosity > 0.0;
   lubrication.resize(viscous ? np : 0);
   lubrication_gap.resize(viscous ? np : 0);
   if (viscous) {
 #pragma omp parallel for schedule(static)
     for (std::size_t q = 0; q < np; ++q) {
       const LubricationConstants l =
-          lubrication_constants(c.laws[kBridgeViscosity], p.radius[first[q]], p.radius[second[q]]);
+          lubrication_constants(viscosity, p.radius[first[q]], p.radius[second[q]]);
       lubrication[q] = l.coefficient;
       lubrication_gap[q] = l.gap_floor;
     }
