@@ -32,6 +32,7 @@
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/random.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
@@ -92,13 +93,13 @@ ContactParams contact_params(const RunOptions& o) {
     c.tangential_law = law_index<TangentialLaws>("mindlin");
     c.laws.set(kYoungsModulus, o.youngs_modulus);
     c.laws.set(kPoissonRatio, o.poisson_ratio);
-    c.damping = DampingMode::viscous;
+    c.damping_law = law_index<DampingLaws>("viscous");
     c.gamma_n = c.gamma_t = o.gamma;
   } else if (o.damping_ratio > 0.0) {
-    c.damping = DampingMode::ratio;
-    c.damping_ratio = o.damping_ratio;
+    c.damping_law = law_index<DampingLaws>("ratio");
+    c.laws.set(kDampingRatio, o.damping_ratio);
   } else {
-    c.damping = DampingMode::viscous;
+    c.damping_law = law_index<DampingLaws>("viscous");
     c.gamma_n = c.gamma_t = 0.0;
   }
   return c;

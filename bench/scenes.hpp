@@ -16,6 +16,7 @@
 #include "agglo/box.hpp"
 #include "agglo/cells.hpp"
 #include "agglo/io/xyzr.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/random.hpp"
 #include "agglo/stepper.hpp"
 
@@ -76,7 +77,7 @@ inline ContactParams bench_contact() {
   ContactParams c;
   c.kappa = 0.45;
   c.friction = 0.5;
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   return c;
 }
 

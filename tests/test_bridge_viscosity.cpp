@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
@@ -112,7 +113,7 @@ TEST(BridgeViscosity, ItsDashpotAtHMinCountsInTheDampingLimit) {
   sizes.r_min = sizes.r_max = 5e-6;
   sizes.density = 2600.0;
   ContactParams c;
-  c.damping = DampingMode::viscous;
+  c.damping_law = law_index<DampingLaws>("viscous");
   c.gamma_n = c.gamma_t = 5e-5;
   const double m = 2600.0 * 4.0 / 3.0 * kPi * 125e-18;
   // Without it the tangential channel binds: 12 contacts, 3.5 gamma_t.

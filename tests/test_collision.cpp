@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stepper.hpp"
 
@@ -31,8 +32,8 @@ CollisionResult collide(double zeta, double r_i, double r_j) {
   c.k_n = k_n;
   c.k_t = 800.0;
   c.friction = 0.5;  // head-on: no tangential motion, friction must not matter
-  c.damping = DampingMode::ratio;
-  c.damping_ratio = zeta;
+  c.damping_law = law_index<DampingLaws>("ratio");
+  c.laws.set(kDampingRatio, zeta);
   const double dt = t_c / 8000.0;
   Simulation sim(std::move(p), c, dt, 0.1 * r_j);
 

@@ -23,6 +23,7 @@
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/peak.hpp"
 #include "scenes.hpp"
 
@@ -36,7 +37,7 @@ void run_to_end(CompressionTest& t) {
 
 Config small_config() {
   Config c;
-  c.contact.damping = DampingMode::capped;
+  c.contact.damping = "capped";
   c.contact.friction = 0.5;
   c.capillary.kappa = 0.45;
   c.compress.relax_time = 2e-6;
@@ -214,7 +215,7 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
     if (hertz_mindlin) {
       c.contact.normal = "hertz";
       c.contact.tangential = "mindlin";
-      c.contact.damping = DampingMode::viscous;
+      c.contact.damping = "viscous";
       c.law_parameters.set(kYoungsModulus,
                            1e9);  // a softer material: a step not far below the springs'
       c.run.dt = std::nullopt;
@@ -246,9 +247,10 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
 // before the bridge laws, asm3-willett-viscous-file, asm4-hertz-mindlin-file and
-// asm5-named-law-parameters-file, interrupted runs
-// of a 13-particle granule; byte 0 is the fuzz target's kind): the old one resumes as the paper's
-// law without viscosity, the newer ones with the laws and viscosity they were run with.
+// asm5-named-law-parameters-file, interrupted runs of a 13-particle granule, and
+// asm6-damping-law-by-name-file, of the first 13 spheres of tests/fuzz/xyzr/fcc108.xyzr; byte 0 is
+// the fuzz target's kind): the old one resumes as the paper's law without viscosity, the newer ones
+// with the laws and viscosity they were run with.
 ContactParams resumed_params(const std::string& seed_name) {
   std::ifstream in(std::string(AGGLO_SOURCE_DIR) + "/tests/fuzz/checkpoint/" + seed_name,
                    std::ios::binary);
@@ -283,7 +285,7 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   EXPECT_EQ(hertz.tangential_law, law_index<TangentialLaws>("mindlin"));
   EXPECT_EQ(hertz.laws[kYoungsModulus], 7e10);
   EXPECT_EQ(hertz.laws[kPoissonRatio], 0.25);
-  EXPECT_EQ(hertz.damping, DampingMode::capped);
+  EXPECT_EQ(hertz.damping_law, law_index<DampingLaws>("capped"));
   EXPECT_EQ(hertz.laws[kLambdaPrefactor], 0.9);  // ASM4 held c_lambda among the fixed fields
   // asm5-named-law-parameters-file: the same cluster under Hertz and Mindlin with c_lambda 0.85
   // and eta 1e-3, the laws' parameters saved by name (ASM5).
@@ -293,6 +295,14 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   EXPECT_EQ(named.laws[kLambdaPrefactor], 0.85);
   EXPECT_EQ(named.laws[kBridgeViscosity], 1e-3);
   EXPECT_EQ(named.laws[kYoungsModulus], 7e10);
+  EXPECT_EQ(named.laws[kDampingRatio], 1.0);  // ASM5 held zeta among the fixed fields
+  // asm6-damping-law-by-name-file: the demo preset with damping = "capped_per_mode" and
+  // zeta_cap 0.5, zeta saved by name with the laws' other parameters (ASM6).
+  const ContactParams per_mode = resumed_params("asm6-damping-law-by-name-file");
+  EXPECT_EQ(per_mode.damping_law, law_index<DampingLaws>("capped_per_mode"));
+  EXPECT_EQ(per_mode.laws[kDampingRatio], 0.5);
+  EXPECT_EQ(per_mode.normal_law, law_index<NormalLaws>("linear"));
+  EXPECT_EQ(per_mode.laws[kBridgeViscosity], 0.0);
 }
 
 class DamagedCheckpoint : public ::testing::Test {

@@ -17,6 +17,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/laws/elastic_material.hpp"
 #include "cli.hpp"
 
@@ -92,8 +93,8 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_EQ(c.contact.gamma_n, 5e-5);
   EXPECT_EQ(c.contact.gamma_t, 5e-5);
   EXPECT_EQ(c.contact.friction, 0.4);
-  EXPECT_EQ(c.contact.damping, DampingMode::viscous);
-  EXPECT_EQ(c.contact.damping_ratio, 1.0);
+  EXPECT_EQ(c.contact.damping, "viscous");
+  EXPECT_EQ(c.law_parameters[kDampingRatio], 1.0);
   EXPECT_FALSE(c.capillary.kappa.has_value());
   EXPECT_EQ(c.capillary.surface_tension, 0.072);
   EXPECT_EQ(c.capillary.contact_angle, 0.0);
@@ -140,9 +141,9 @@ TEST(ConfigDefaults, KappaValue) {
 }
 
 TEST(ConfigDefaults, ModeNames) {
-  EXPECT_EQ(to_string(DampingMode::viscous), "viscous");
-  EXPECT_EQ(to_string(DampingMode::ratio), "ratio");
-  EXPECT_EQ(to_string(DampingMode::capped), "capped");
+  // Checkpoints store a damping law's index: the list's order is fixed, new laws go at its end.
+  EXPECT_EQ(law_names<DampingLaws>(),
+            (std::vector<std::string>{"viscous", "ratio", "capped", "capped_per_mode"}));
   EXPECT_EQ(to_string(LiquidMode::uniform), "uniform");
   EXPECT_EQ(to_string(LiquidMode::local), "local");
 }
@@ -167,8 +168,8 @@ TEST(ConfigPresets, PaperIsTable1) {
   EXPECT_EQ(c.contact.gamma_n, 5e-5);
   EXPECT_EQ(c.contact.gamma_t, 5e-5);
   EXPECT_EQ(c.contact.friction, 0.4);
-  EXPECT_EQ(c.contact.damping, DampingMode::capped);
-  EXPECT_EQ(c.contact.damping_ratio, 1.0);
+  EXPECT_EQ(c.contact.damping, "capped");
+  EXPECT_EQ(c.law_parameters[kDampingRatio], 1.0);
   EXPECT_EQ(c.capillary.kappa, 0.45);
   EXPECT_EQ(c.capillary.surface_tension, 0.072);
   EXPECT_EQ(c.granule.particles, 5000);
@@ -256,7 +257,7 @@ TEST_F(ConfigFiles, ErrorsInFilesNameFileAndLine) {
 TEST(ConfigErrors, UnknownKeyListsTheKnownOnes) {
   const std::string msg = parse_error("[contact]\nk_n = 1000\nk_nn = 5\n");
   EXPECT_NE(msg.find("config.toml:3: unknown key 'contact.k_nn' (known keys of [contact]: k_n, "
-                     "k_t, gamma_n, gamma_t, friction, damping, damping_ratio, normal, tangential, "
+                     "k_t, gamma_n, gamma_t, friction, damping, normal, tangential, damping_ratio, "
                      "youngs_modulus, poisson_ratio)"),
             std::string::npos)
       << msg;
@@ -322,7 +323,7 @@ TEST(ConfigErrors, NegativeFriction) {
   EXPECT_NE(msg.find("contact.friction = -0.1: must be >= 0"), std::string::npos) << msg;
 }
 
-TEST(ConfigErrors, BadDampingMode) {
+TEST(ConfigErrors, BadDampingLaw) {
   const std::string msg = parse_error("[contact]\ndamping = \"critical\"\n");
   EXPECT_NE(msg.find("contact.damping = \"critical\": must be one of \"viscous\", \"ratio\", "
                      "\"capped\""),
@@ -377,7 +378,7 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
     EXPECT_EQ(to_toml(Config{}).find(key), std::string::npos) << key;
   // Every damping mode goes with them (their stiffness at 1 % overlap stands for k_n and k_t).
   EXPECT_EQ(load_config({}, {"contact.normal=hertz", "contact.damping=capped"}).contact.damping,
-            DampingMode::capped);
+            "capped");
   // A Config built in code is checked where the run takes it.
   Config bad;
   bad.contact.normal = "hooke";
@@ -483,7 +484,7 @@ TEST(ConfigOverride, Numbers) {
 TEST(ConfigOverride, StringsAndBareWords) {
   EXPECT_EQ(with_set({"liquid.mode=\"local\""}).liquid.mode, LiquidMode::local);
   EXPECT_EQ(with_set({"liquid.mode=local"}).liquid.mode, LiquidMode::local);
-  EXPECT_EQ(with_set({"contact.damping=ratio"}).contact.damping, DampingMode::ratio);
+  EXPECT_EQ(with_set({"contact.damping=ratio"}).contact.damping, "ratio");
   EXPECT_EQ(with_set({"slurm.partition=gpu-a100"}).slurm.partition, "gpu-a100");
   EXPECT_EQ(with_set({"slurm.account=1234"}).slurm.account, "1234");  // a number, kept as text
   EXPECT_EQ(with_set({"slurm.time_limit=01:00:00"}).slurm.time_limit, "01:00:00");  // a TOML time
@@ -621,10 +622,10 @@ TEST(ConfigVariants, ItemsAreSettingsOfTheCompression) {
                                                               {"run.spring_safety", "0.2"}}));
   Config v;
   apply_variant(v, c.study.variants[1], "study.variants");
-  EXPECT_EQ(v.contact.damping_ratio, 0.2);
+  EXPECT_EQ(v.law_parameters[kDampingRatio], 0.2);
   EXPECT_EQ(v.run.spring_safety, 0.2);
   apply_variant(v, c.study.variants[2], "study.variants");
-  EXPECT_EQ(v.contact.damping, DampingMode::capped_per_mode);
+  EXPECT_EQ(v.contact.damping, "capped_per_mode");
   EXPECT_EQ(parse_config(to_toml(c), "to_toml"), c);
 }
 
@@ -666,7 +667,7 @@ TEST(ConfigToml, RoundTripIsExact) {
   c.contact.gamma_n = 1e-300;
   c.contact.gamma_t = std::numeric_limits<double>::min();
   c.contact.friction = 123456789.123456789;
-  c.contact.damping = DampingMode::capped;
+  c.contact.damping = "capped";
   c.capillary.kappa = 2.0 / 3.0;
   c.capillary.contact_angle = std::nextafter(std::numbers::pi / 2, 0.0);
   c.capillary.law = "willett";

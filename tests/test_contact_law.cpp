@@ -7,10 +7,13 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "agglo/contact_law.hpp"
+#include "agglo/contact_params.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 
 namespace agglo {
@@ -23,6 +26,27 @@ constexpr double kPi = std::numbers::pi;
   if (std::abs(a - b) <= rel * std::abs(b)) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << a << " vs expected " << b << " (rel. error " << std::abs(a - b) / std::abs(b) << ")";
+}
+
+// The dashpots of the damping law called `law` (laws/damping_laws.hpp) for a pair of effective
+// mass m* on the springs k_n, k_t, with Table 1's gamma_n = gamma_t = gamma and zeta.
+Dashpots dashpots_of(std::string_view law, double gamma, double zeta, double k_n, double k_t,
+                     double effective_mass) {
+  ContactParams c;
+  c.gamma_n = c.gamma_t = gamma;
+  c.laws.set(kDampingRatio, zeta);
+  Dashpots d{-1.0, -1.0};
+  with_law<DampingLaws>(law_index<DampingLaws>(law), [&]<class Damping>(Damping) {
+    d = Damping::dashpots(c, {k_n, k_t}, effective_mass);
+  });
+  return d;
+}
+double normal_dashpot(std::string_view law, double gamma, double zeta, double k_n, double m) {
+  return dashpots_of(law, gamma, zeta, k_n, 800.0, m).normal;
+}
+double tangential_dashpot(std::string_view law, double gamma, double zeta, double k_n, double k_t,
+                          double m) {
+  return dashpots_of(law, gamma, zeta, k_n, k_t, m).tangential;
 }
 
 // One pair R_i = 5 µm with partner R_j, with its size ratio and means written out by hand, and the
@@ -246,14 +270,13 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
     EXPECT_NEAR(1e-9 * gamma / m_eff, r.dt_gamma_spec, 0.01 * r.dt_gamma_spec + 0.005);
 
     // viscous: the constant gamma, whatever zeta.
-    EXPECT_EQ(pair_damping(DampingMode::viscous, gamma, 0.3, k_n, m_eff), gamma);
+    EXPECT_EQ(normal_dashpot("viscous", gamma, 0.3, k_n, m_eff), gamma);
     // ratio: 2 zeta sqrt(k m*).
-    EXPECT_TRUE(near_rel(pair_damping(DampingMode::ratio, gamma, 0.3, k_n, m_eff),
-                         0.3 * r.critical_ref, 1e-13));
     EXPECT_TRUE(
-        near_rel(pair_damping(DampingMode::ratio, gamma, 1.0, k_n, m_eff), r.critical_ref, 1e-13));
+        near_rel(normal_dashpot("ratio", gamma, 0.3, k_n, m_eff), 0.3 * r.critical_ref, 1e-13));
+    EXPECT_TRUE(near_rel(normal_dashpot("ratio", gamma, 1.0, k_n, m_eff), r.critical_ref, 1e-13));
     // capped at zeta_cap = 1: Table 1's gamma where it is below critical, critical elsewhere.
-    const double capped = pair_damping(DampingMode::capped, gamma, 1.0, k_n, m_eff);
+    const double capped = normal_dashpot("capped", gamma, 1.0, k_n, m_eff);
     if (r.zeta_spec < 1.0) {
       EXPECT_EQ(capped, gamma);
     } else {
@@ -261,9 +284,9 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
     }
   }
   // 10-10 µm is the only one of these left untouched by the cap: 0.96 < 1.
-  EXPECT_EQ(pair_damping(DampingMode::capped, gamma, 1.0, k_n, m10 / 2.0), gamma);
+  EXPECT_EQ(normal_dashpot("capped", gamma, 1.0, k_n, m10 / 2.0), gamma);
   // With zeta_cap = 0.5 the 10-10 µm pair is capped too, to 0.5 * 5.218e-5.
-  EXPECT_TRUE(near_rel(pair_damping(DampingMode::capped, gamma, 0.5, k_n, m10 / 2.0),
+  EXPECT_TRUE(near_rel(normal_dashpot("capped", gamma, 0.5, k_n, m10 / 2.0),
                        0.5 * 5.21796285259981e-05, 1e-13));
 }
 
@@ -273,20 +296,20 @@ TEST(ContactLaw, CappedPerModeCapsTheTangentialDashpotAtItsOwnCriticalValue) {
   const double k_n = 1000.0, k_t = 800.0, gamma = 5e-5;
   const double m22 = 5.45e-15, m1010 = 6.81e-13;  // m* of 2-2 and 10-10 µm pairs (SPEC §8)
   // 2 sqrt(800 x 5.45e-15 / 3.5) = 2.2322e-6 and 2 sqrt(800 x 6.81e-13 / 3.5) = 2.4952e-5.
-  EXPECT_NEAR(tangential_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, k_t, m22),
-              2.2322e-6, 0.0001e-6);
-  EXPECT_NEAR(tangential_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, k_t, m1010),
-              2.4952e-5, 0.0001e-5);
+  EXPECT_NEAR(tangential_dashpot("capped_per_mode", gamma, 1.0, k_n, k_t, m22), 2.2322e-6,
+              0.0001e-6);
+  EXPECT_NEAR(tangential_dashpot("capped_per_mode", gamma, 1.0, k_n, k_t, m1010), 2.4952e-5,
+              0.0001e-5);
   // Never above Table 1's gamma_t: zeta_cap = 4 leaves the 10-10 µm pair untouched.
-  EXPECT_EQ(tangential_damping(DampingMode::capped_per_mode, gamma, 4.0, k_n, k_t, m1010), gamma);
+  EXPECT_EQ(tangential_dashpot("capped_per_mode", gamma, 4.0, k_n, k_t, m1010), gamma);
   // The normal dashpot is capped as "capped" caps it.
-  EXPECT_EQ(pair_damping(DampingMode::capped_per_mode, gamma, 1.0, k_n, m22),
-            pair_damping(DampingMode::capped, gamma, 1.0, k_n, m22));
-  // Every other mode gives the tangential dashpot of pair_damping with k_n, bit for bit.
-  for (DampingMode mode : {DampingMode::viscous, DampingMode::ratio, DampingMode::capped})
+  EXPECT_EQ(normal_dashpot("capped_per_mode", gamma, 1.0, k_n, m22),
+            normal_dashpot("capped", gamma, 1.0, k_n, m22));
+  // Every other law gives the tangential dashpot the normal one's, from k_n, bit for bit.
+  for (const char* law : {"viscous", "ratio", "capped"})
     for (double m : {m22, m1010})
-      EXPECT_EQ(tangential_damping(mode, gamma, 0.7, k_n, k_t, m),
-                pair_damping(mode, gamma, 0.7, k_n, m));
+      EXPECT_EQ(tangential_dashpot(law, gamma, 0.7, k_n, k_t, m),
+                normal_dashpot(law, gamma, 0.7, k_n, m));
 }
 
 // Checks the Coulomb reset relation: -(k_t xi + gamma_t v_t) equals f_t.

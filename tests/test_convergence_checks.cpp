@@ -13,7 +13,8 @@ const std::string kPaper = std::string(AGGLO_SOURCE_DIR) + "/data/presets/paper.
 
 std::vector<std::string> warnings(const std::vector<std::string>& overrides) {
   const Config c = load_config({kPaper}, overrides);
-  return convergence_warnings(c, compression_steps(c).limits);
+  return convergence_warnings(c, compression_steps(c).limits,
+                              static_cast<std::size_t>(c.granule.particles));
 }
 
 bool names(const std::vector<std::string>& w, const std::string& key) {
@@ -28,7 +29,13 @@ TEST(ConvergenceWarnings, ThePaperPresetRaisesNone) {
 }
 
 TEST(ConvergenceWarnings, EachNamesItsKey) {
-  EXPECT_TRUE(warnings({"compress.inertial_number=5e-3"}).empty());
+  // 5e-3 kept sigma_p within the scatter on 2000-particle granules, not on the paper preset's
+  // 5000-particle ones (+5 %, docs/convergence.md).
+  EXPECT_TRUE(warnings({"compress.inertial_number=5e-3", "granule.particles=2000"}).empty());
+  EXPECT_TRUE(names(warnings({"compress.inertial_number=5e-3"}),
+                    "compress.inertial_number = 0.005 is faster than SPEC's 0.001 on a granule "
+                    "of 5000 particles"));
+  EXPECT_TRUE(warnings({"compress.inertial_number=1e-3"}).empty());
   EXPECT_TRUE(
       names(warnings({"compress.inertial_number=1e-2"}), "compress.inertial_number = 0.01"));
   // A given platen speed sets no inertial number.

@@ -28,7 +28,7 @@ TEST(CostEstimate, MomentsOfTheSizeDistributionAreSpecsWorkedNumbers) {
 
 TEST(CostEstimate, CompressionStepsFollowTheInertialNumberAndTheStep) {
   Config c;  // Table 1, dt "auto" (1e-9 s at size ratio 1), I = 1e-3
-  c.contact.damping = DampingMode::capped;
+  c.contact.damping = "capped";
   c.compress.strain_max = 0.3;
   c.compress.relax_time = 2e-5;
   const CompressionSteps s = compression_steps(c);
@@ -80,7 +80,7 @@ TEST(CostEstimate, PackingStepsInterpolateTheMeasurementsAndGrowSlowlyWithTheBox
 
 TEST(CostEstimate, ThroughputIsMeasuredForBothKindsOfStep) {
   Config c;
-  c.contact.damping = DampingMode::capped;
+  c.contact.damping = "capped";
   const Throughput t = measure_throughput(c, 500, 1, 50);
   EXPECT_GT(t.wet_compression, 0.0);
   EXPECT_GT(t.dry_packing, 0.0);

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/stepper.hpp"
 #include "scenes.hpp"
@@ -22,8 +23,8 @@ Final run_with_threads(int threads) {
   omp_set_num_threads(threads);
   ContactParams c;
   c.friction = 0.5;
-  c.damping = DampingMode::ratio;
-  c.damping_ratio = 0.3;
+  c.damping_law = law_index<DampingLaws>("ratio");
+  c.laws.set(kDampingRatio, 0.3);
   c.k_t = 800.0;
   const double r_min = 1e-6, r_max = 2e-6;
   ParticleStore p = test::jittered_cluster(8, r_min, r_max, 0.01, 3.0, 7);

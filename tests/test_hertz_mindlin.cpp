@@ -10,6 +10,7 @@
 
 #include "agglo/laws/contact.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
@@ -23,7 +24,7 @@ ContactParams hertz_mindlin() {
   ContactParams c;
   c.normal_law = law_index<NormalLaws>("hertz");
   c.tangential_law = law_index<TangentialLaws>("mindlin");
-  c.damping = DampingMode::viscous;
+  c.damping_law = law_index<DampingLaws>("viscous");
   c.laws.set(kYoungsModulus, 7e10);
   c.laws.set(kPoissonRatio, 0.25);
   return c;
@@ -160,8 +161,8 @@ TEST(HertzMindlin, TheSpringLimitTakesTheStiffnessAtOnePercentOverlap) {
 
 TEST(HertzMindlin, CappedDashpotsTakeTheStiffnessAtOnePercentOverlap) {
   ContactParams c = hertz_mindlin();
-  c.damping = DampingMode::capped;
-  c.damping_ratio = 1.0;
+  c.damping_law = law_index<DampingLaws>("capped");
+  c.laws.set(kDampingRatio, 1.0);
   // Two 1 µm spheres: 2 E* a = 3733 N/m at a = 5e-8 m, so the cap 2 sqrt(k m*) is below
   // Table 1's 5e-5 N s/m; Mindlin's 8 G* a = 3200 N/m caps the tangential dashpot under
   // "capped_per_mode" at 2 sqrt(k_t m* / 3.5).
@@ -173,17 +174,17 @@ TEST(HertzMindlin, CappedDashpotsTakeTheStiffnessAtOnePercentOverlap) {
   EXPECT_NEAR(capped.normal, 2.0 * std::sqrt(k_n * m_eff), 1e-12 * capped.normal);
   EXPECT_NEAR(capped.tangential, capped.normal, 1e-12 * capped.normal);
   EXPECT_LT(capped.normal, 5e-5);
-  c.damping = DampingMode::capped_per_mode;
+  c.damping_law = law_index<DampingLaws>("capped_per_mode");
   const Dashpots per_mode = contact_dashpots<HertzNormal, MindlinTangential>(c, 0.5e-6, m_eff);
   EXPECT_NEAR(per_mode.tangential, 2.0 * std::sqrt(k_t * m_eff / 3.5), 1e-12 * per_mode.tangential);
   // Viscous: Table 1's gamma whatever the laws.
-  c.damping = DampingMode::viscous;
+  c.damping_law = law_index<DampingLaws>("viscous");
   const Dashpots viscous = contact_dashpots<HertzNormal, MindlinTangential>(c, 0.5e-6, m_eff);
   EXPECT_EQ(viscous.normal, 5e-5);
   // The step's damping limit sees the capped dashpots: longer than Table 1's on the 1 µm sphere
   // (12 contacts), and no longer than its contacts with equal spheres allow (larger partners and
   // walls, a larger m* and R*, are capped higher).
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   const SizeClasses s{1e-6, 5e-6, 2600.0, 0.0, false};
   const double m = sphere_mass(1e-6, 2600.0);
   const double limit = stability_limits(c, s).dt_damping;
@@ -197,8 +198,8 @@ TEST(HertzMindlin, CappedDashpotsTakeTheStiffnessAtOnePercentOverlap) {
 TEST(HertzMindlin, AWallTakesTheLawsDashpot) {
   const double r = 5e-6, density = 2600.0, depth = 2e-9, v = 0.01;
   ContactParams c = hertz_mindlin();
-  c.damping = DampingMode::ratio;
-  c.damping_ratio = 0.3;
+  c.damping_law = law_index<DampingLaws>("ratio");
+  c.laws.set(kDampingRatio, 0.3);
   ParticleStore p;
   p.add(0, {0, 0, r - depth}, r, density);
   p.set_velocity(0, {0, 0, -v});

@@ -12,6 +12,7 @@
 #include "agglo/lattice.hpp"
 #include "agglo/laws/bridge_richefeu.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/laws/elastic_material.hpp"
 #include "agglo/laws/normal_hertz.hpp"
 #include "agglo/laws/tangential_mindlin.hpp"
@@ -27,11 +28,13 @@ TEST(LawParameters, EveryListedLawsParametersAreRegisteredOnce) {
     EXPECT_TRUE(p->admits(p->default_value)) << p->name();
     EXPECT_FALSE(p->doc.empty()) << p->name();
   }
-  // The ones the laws of today declare, the shared elastic constants once although Hertz and
-  // Mindlin both list them.
-  EXPECT_EQ(names, (std::set<std::string>{"contact.youngs_modulus", "contact.poisson_ratio",
-                                          "capillary.lambda_prefactor", "capillary.viscosity"}));
+  // The ones the laws of today declare, the shared ones once: the elastic constants although
+  // Hertz and Mindlin both list them, zeta although three damping laws do.
+  EXPECT_EQ(names, (std::set<std::string>{"contact.damping_ratio", "contact.youngs_modulus",
+                                          "contact.poisson_ratio", "capillary.lambda_prefactor",
+                                          "capillary.viscosity"}));
   EXPECT_EQ(HertzNormal::parameters[0], MindlinTangential::parameters[0]);
+  EXPECT_EQ(RatioDamping::parameters[0], CappedPerModeDamping::parameters[0]);
   EXPECT_EQ(find_law_parameter("contact.k_n"), nullptr);  // a typed key of config.hpp
 }
 
@@ -74,7 +77,7 @@ class LawParameterCheckpoint : public ::testing::Test {
   static Config wet_config() {
     Config c;
     c.particles.d_max = 10e-6;
-    c.contact.damping = DampingMode::capped;
+    c.contact.damping = "capped";
     c.law_parameters.set(kBridgeViscosity, 2e-3);
     c.law_parameters.set(kLambdaPrefactor, 0.8);
     c.compress.platen_speed = 0.05;

@@ -10,6 +10,7 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/liquid.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/stepper.hpp"
@@ -265,8 +266,8 @@ TEST_P(Conservation, AgitatedWetClusterKeepsItsLiquidToRoundOff) {
   ContactParams c;
   c.kappa = 0.45;
   c.friction = 0.3;
-  c.damping = DampingMode::ratio;
-  c.damping_ratio = 0.2;
+  c.damping_law = law_index<DampingLaws>("ratio");
+  c.laws.set(kDampingRatio, 0.2);
   const double total = liquid_volume(p, 0.018);
   const double skin = Simulation::default_skin(p);
   Simulation sim(std::move(p), c, 5e-11, skin);
@@ -321,7 +322,7 @@ Spread run_cluster(bool wet) {
   ContactParams c;
   c.kappa = 0.45;
   c.friction = 0.4;
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   const double total = liquid_volume(p, 0.018);
   Vec3 centre;
   const double rg0 = gyration_radius(p, centre);

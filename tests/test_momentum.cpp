@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "agglo/contact_params.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stepper.hpp"
@@ -74,15 +75,15 @@ ParticleStore lattice_cloud(std::uint64_t seed) {
   return p;
 }
 
-ContactParams cloud_params(DampingMode mode, double friction) {
+ContactParams cloud_params(std::string_view damping, double friction) {
   ContactParams c;
   c.k_n = 1000.0;
   c.k_t = 800.0;
   c.gamma_n = 5e-5;
   c.gamma_t = 5e-5;
   c.friction = friction;
-  c.damping = mode;
-  c.damping_ratio = 0.3;
+  c.damping_law = law_index<DampingLaws>(damping);
+  c.laws.set(kDampingRatio, 0.3);
   return c;
 }
 
@@ -167,7 +168,7 @@ struct Tally {
 
 struct MomentumCase {
   const char* name;
-  DampingMode mode;
+  const char* damping;  // the damping law's name
   double friction;
 };
 void PrintTo(const MomentumCase& c, std::ostream* os) {
@@ -182,7 +183,7 @@ TEST_P(FreeCloud, MomentaFollowTheLeverArmBalance) {
   const int steps = 3000;
   ParticleStore cloud = lattice_cloud(42);
   const double skin = Simulation::default_skin(cloud);
-  Simulation sim(std::move(cloud), cloud_params(mc.mode, mc.friction), dt, skin);
+  Simulation sim(std::move(cloud), cloud_params(mc.damping, mc.friction), dt, skin);
 
   const Vec3 p0 = linear_momentum(sim.particles());
   const double pscale0 = momentum_scale(sim.particles());
@@ -251,9 +252,9 @@ TEST_P(FreeCloud, MomentaFollowTheLeverArmBalance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Agglo, FreeCloud,
-                         ::testing::Values(MomentumCase{"viscous_mu05", DampingMode::viscous, 0.5},
-                                           MomentumCase{"ratio03_mu05", DampingMode::ratio, 0.5},
-                                           MomentumCase{"ratio03_mu0", DampingMode::ratio, 0.0}),
+                         ::testing::Values(MomentumCase{"viscous_mu05", "viscous", 0.5},
+                                           MomentumCase{"ratio03_mu05", "ratio", 0.5},
+                                           MomentumCase{"ratio03_mu0", "ratio", 0.0}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
@@ -267,7 +268,7 @@ TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
     cloud.set_velocity(i, cross(w, cloud.position(i)));
     cloud.set_angular_velocity(i, w);
   }
-  const ContactParams c = cloud_params(DampingMode::viscous, 0.5);
+  const ContactParams c = cloud_params("viscous", 0.5);
   const double skin = Simulation::default_skin(cloud);
   const Simulation sim(std::move(cloud), c, 1e-10, skin);
   const ParticleStore& p = sim.particles();
@@ -305,7 +306,7 @@ TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
 // (it rises by a few per cent in this cloud) and is not checked.
 struct EnergyCase {
   const char* name;
-  DampingMode mode;
+  const char* damping;  // the damping law's name
   double gamma_t, friction;
   bool count_springs;
 };
@@ -322,7 +323,7 @@ TEST_P(FreeCloudEnergy, DampedDryCloudDoesNotGainEnergy) {
   // seen: the damping outweighs the fluctuation).
   const EnergyCase& ec = GetParam();
   const double dt = 1e-10;
-  ContactParams params = cloud_params(ec.mode, ec.friction);
+  ContactParams params = cloud_params(ec.damping, ec.friction);
   params.gamma_t = ec.gamma_t;
   ParticleStore cloud = lattice_cloud(7);
   const double skin = Simulation::default_skin(cloud);
@@ -351,11 +352,10 @@ TEST_P(FreeCloudEnergy, DampedDryCloudDoesNotGainEnergy) {
   RecordProperty("max_over_initial", sci(e_max / e0));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Agglo, FreeCloudEnergy,
-    ::testing::Values(EnergyCase{"viscous_gn_mu05", DampingMode::viscous, 0.0, 0.5, true},
-                      EnergyCase{"ratio03_mu0", DampingMode::ratio, 5e-5, 0.0, false}),
-    [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Agglo, FreeCloudEnergy,
+                         ::testing::Values(EnergyCase{"viscous_gn_mu05", "viscous", 0.0, 0.5, true},
+                                           EnergyCase{"ratio03_mu0", "ratio", 5e-5, 0.0, false}),
+                         [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace agglo

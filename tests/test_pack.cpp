@@ -186,7 +186,7 @@ class Packings : public ::testing::Test {
     c.particles.size_ratio = size_ratio;
     // Table 1's damping capped where it is overdamped, as the presets have it: at size ratio 5
     // the plain viscous damping would force a time step 8x smaller (SPEC §2).
-    c.contact.damping = DampingMode::capped;
+    c.contact.damping = "capped";
     c.run.seed = 7;
     return c;
   }
@@ -269,7 +269,7 @@ TEST(Packing, SizeRatioFiveComesToRestForEverySeed) {
     Config c;
     c.pack.particles = k.particles;
     c.particles.size_ratio = 5.0;
-    c.contact.damping = DampingMode::capped;
+    c.contact.damping = "capped";
     c.run.seed = k.seed;
     double last = 0.0;
     bool backwards = false;

@@ -17,6 +17,7 @@
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/pair_coefficients.hpp"
 #include "agglo/random.hpp"
 #include "scenes.hpp"
@@ -115,8 +116,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   ParticleStore p = test::jittered_cluster(9, 4.6e-6, 5e-6, 0.05, 0.3, 11);
   ContactParams c;
   c.friction = 0.4;
-  c.damping = DampingMode::capped;
-  c.damping_ratio = 0.7;
+  c.damping_law = law_index<DampingLaws>("capped");
+  c.laws.set(kDampingRatio, 0.7);
   c.contact_angle = 0.2;
   if (wet) c.bridge_law = bridge_law_index(law);
   if (with("viscosity")) c.laws.set(kBridgeViscosity, 1e-3);
@@ -126,7 +127,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   // contacts slide and stick both); together under the capped dashpots of the other cases, capped
   // at their stiffness at 1 % overlap.
   if (with("hertz") != with("mindlin")) {
-    c.damping = DampingMode::viscous;
+    c.damping_law = law_index<DampingLaws>("viscous");
     c.gamma_n = c.gamma_t = 5e-6;
   }
   ASSERT_LT(c.bridge_law, kBridgeLawCount);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 #include "agglo/stepper.hpp"
 
@@ -23,8 +24,8 @@ Scene sphere_on_plane(double gx) {
   ContactParams c;
   c.k_n = 1000.0;
   c.k_t = 800.0;
-  c.damping = DampingMode::ratio;
-  c.damping_ratio = 0.7;
+  c.damping_law = law_index<DampingLaws>("ratio");
+  c.laws.set(kDampingRatio, 0.7);
   c.friction = kMu;
   ParticleStore p;
   const double m = sphere_mass(kRadius, kDensity);

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "agglo/errors.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/measure.hpp"
 #include "agglo/stability.hpp"
 #include "agglo/stepper.hpp"
@@ -79,9 +80,9 @@ TEST(StabilityLimits, CappedPerModeDoublesTheStepAtSizeRatioFive) {
   // tangential dashpot capped at 2 sqrt(k_n m*) and counted 3.5x (7.9e-11 s). "capped_per_mode"
   // caps that dashpot at 2 sqrt(k_t m*/3.5) instead: the limit grows by sqrt(3.5 k_n / k_t).
   ContactParams c = table1();
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   const StabilityLimits capped = stability_limits(c, sizes(5.0));
-  c.damping = DampingMode::capped_per_mode;
+  c.damping_law = law_index<DampingLaws>("capped_per_mode");
   const StabilityLimits per_mode = stability_limits(c, sizes(5.0));
   const double m = mass(1e-6), m_eff = m;
   EXPECT_NEAR(capped.dt_damping, 2.0 * m / (12 * 3.5 * 2.0 * std::sqrt(1000.0 * m_eff)), 1e-22);
@@ -112,7 +113,7 @@ TEST(StabilityLimits, TheStepDoesNotDependOnFriction) {
 
 TEST(StabilityLimits, RoundTripThroughJson) {
   ContactParams c = table1();
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   const StabilityLimits l = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
   ASSERT_FALSE(l.capped.empty());
   EXPECT_EQ(StabilityLimits::from_json(l.to_json()).to_json(), l.to_json());
@@ -129,7 +130,7 @@ TEST(TimeStep, Table1IsAcceptedAtSizeRatioOne) {
   const StabilityLimits l = choose_time_step(table1(), sizes(1.0), 1e-9, 1e-9);
   EXPECT_EQ(l.dt, 1e-9);
   ContactParams capped = table1();
-  capped.damping = DampingMode::capped;
+  capped.damping_law = law_index<DampingLaws>("capped");
   const StabilityLimits a = choose_time_step(capped, sizes(1.0), std::nullopt, 1e-9);
   EXPECT_EQ(a.dt, 1e-9) << "Table 1's step holds where it is stable";
   EXPECT_TRUE(a.capped.empty()) << "Table 1's damping holds untouched at size ratio 1";
@@ -137,7 +138,7 @@ TEST(TimeStep, Table1IsAcceptedAtSizeRatioOne) {
 
 TEST(TimeStep, Table1ViscousAtSizeRatioFiveIsRefusedWithTheWayOut) {
   ContactParams c = table1();
-  c.damping = DampingMode::viscous;
+  c.damping_law = law_index<DampingLaws>("viscous");
   try {
     choose_time_step(c, sizes(5.0), 1e-9, 1e-9);
     FAIL() << "an unstable step was accepted";
@@ -159,7 +160,7 @@ TEST(TimeStep, SpringLimitIsRefusedToo) {
 
 TEST(TimeStep, CappedAutoAtSizeRatioFiveRunsAndStaysBounded) {
   ContactParams c = table1();
-  c.damping = DampingMode::capped;
+  c.damping_law = law_index<DampingLaws>("capped");
   const StabilityLimits l = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
   EXPECT_LT(l.dt, 1e-9);
   EXPECT_FALSE(l.capped.empty()) << "the small pairs are capped";
@@ -265,8 +266,8 @@ TEST(StabilityCriterion, FarBeyondTheSpringLimitTheUndampedClusterDiverges) {
 
 TEST(TimeStep, SpringSafetySetsTheSpringLimitAndItsRefusal) {
   ContactParams c = table1();
-  c.damping = DampingMode::capped;
-  c.damping_ratio = 0.2;  // the damping limit far away: the spring limit binds
+  c.damping_law = law_index<DampingLaws>("capped");
+  c.laws.set(kDampingRatio, 0.2);  // the damping limit far away: the spring limit binds
   const StabilityLimits a = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9, 0.1);
   const StabilityLimits b = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9, 0.2);
   EXPECT_EQ(a.dt, a.dt_spring);

@@ -32,6 +32,7 @@
 #include "agglo/io/pvd.hpp"
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/laws/bridge_richefeu.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/stepper.hpp"
 #include "app_runner.hpp"
 #include "scenes.hpp"
@@ -117,7 +118,7 @@ std::unique_ptr<Simulation> hand_built_scene() {
   c.k_n = kKn;
   c.k_t = kKt;
   c.gamma_n = c.gamma_t = 0.0;
-  c.damping = DampingMode::viscous;
+  c.damping_law = law_index<DampingLaws>("viscous");
   c.friction = kMu;
   c.kappa = kKappa;
   c.contact_angle = 0.0;

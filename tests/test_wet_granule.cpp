@@ -29,7 +29,7 @@ Config experiment_config() {
   Config c;
   c.particles.size_ratio = 1.0;
   c.contact.friction = 0.5;
-  c.contact.damping = DampingMode::capped;
+  c.contact.damping = "capped";
   c.capillary.kappa = 0.45;
   c.pack.particles = 2000;
   c.granule.particles = static_cast<int>(granule_particles());

@@ -146,7 +146,8 @@ int main(int argc, char** argv) {
     }
     const Config& config = test->config();
     if (!common.quiet)
-      for (const std::string& w : convergence_warnings(config, test->stability()))
+      for (const std::string& w :
+           convergence_warnings(config, test->stability(), test->simulation().particles().size()))
         fmt::print(stderr, "agglo-compress: warning: {}\n", w);
     int threads = config.run.threads;
     if (common.threads) threads = *common.threads;

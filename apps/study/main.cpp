@@ -161,7 +161,8 @@ int main(int argc, char** argv) {
       for (const double ratio : grid.size_ratios) {
         Config c = config;
         c.particles.size_ratio = ratio;
-        for (const std::string& w : convergence_warnings(c, compression_steps(c).limits))
+        for (const std::string& w : convergence_warnings(
+                 c, compression_steps(c).limits, static_cast<std::size_t>(c.granule.particles)))
           if (said.insert(w).second) fmt::print(stderr, "agglo-study: warning: {}\n", w);
       }
     }

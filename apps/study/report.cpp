@@ -52,7 +52,7 @@ std::string parameters(const Config& c) {
           ? fmt::format("volume ratio {}", c.liquid.volume_ratio)
           : fmt::format("set by a debonding distance of {} d_max at activation",
                         c.liquid.debonding_distance.value_or(NAN)),
-      to_string(c.liquid.mode), to_string(c.measure.mean_radius), to_string(c.contact.damping),
+      to_string(c.liquid.mode), to_string(c.measure.mean_radius), c.contact.damping,
       c.run.dt ? fmt::format("{} s", *c.run.dt) : fmt::format("auto (at most {} s)", c.run.dt_max),
       k.output_every, c.run.seed);
 }

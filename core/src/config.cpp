@@ -22,6 +22,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 
 namespace agglo {
 namespace {
@@ -220,11 +221,6 @@ struct Choice {
   std::string_view name;
   Enum value;
 };
-constexpr Choice<DampingMode> damping_choices[] = {
-    {"viscous", DampingMode::viscous},
-    {"ratio", DampingMode::ratio},
-    {"capped", DampingMode::capped},
-    {"capped_per_mode", DampingMode::capped_per_mode}};
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},
                                                  {"local", LiquidMode::local}};
 constexpr Choice<LiquidAmount> amount_choices[] = {
@@ -485,7 +481,7 @@ Key spring_safety_key() {
   return key;
 }
 
-// A law's name, one of List's (laws/law_list.hpp: capillary.law, contact.normal,
+// A law's name, one of List's (laws/law_list.hpp: capillary.law, contact.damping, contact.normal,
 // contact.tangential). Added after studies were run, so left out of to_toml at its default.
 template <class List, class S>
 Key law_key(std::string_view name, S Config::*section, std::string S::*field) {
@@ -503,6 +499,12 @@ Key law_key(std::string_view name, S Config::*section, std::string S::*field) {
       [=](const Config& c) -> std::optional<std::string> { return quote((c.*section).*field); }};
   key.allowed = "one of " + allowed;
   key.omitted_at_default = true;
+  return key;
+}
+
+// A key that every run's records (inputs.toml) have held since before its values were laws.
+Key recorded_at_default(Key key) {
+  key.omitted_at_default = false;
   return key;
 }
 
@@ -556,11 +558,10 @@ std::vector<Section> make_schema() {
             "tangential dashpot (its use depends on contact.damping)"),
         doc(real_key("friction", &C::contact, &ContactConfig::friction, non_negative, ""),
             "Coulomb friction mu between particles"),
-        doc(choice_key("damping", &C::contact, &ContactConfig::damping, damping_choices),
+        doc(recorded_at_default(
+                law_key<DampingLaws>("damping", &C::contact, &ContactConfig::damping)),
             "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2); "
             "under Hertz or Mindlin k is their stiffness at an overlap of 1 % of R*"),
-        doc(real_key("damping_ratio", &C::contact, &ContactConfig::damping_ratio, positive, ""),
-            "zeta of damping = \"ratio\", or the cap zeta_cap of the capped modes"),
         doc(law_key<NormalLaws>("normal", &C::contact, &ContactConfig::normal),
             "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; SPEC "
             "§2, \"Other laws\")"),
@@ -1000,9 +1001,6 @@ std::optional<std::string> setting_text(const Config& config, const std::string&
   return k->write(config);
 }
 
-std::string to_string(DampingMode mode) {
-  return choice_name(mode, damping_choices);
-}
 std::string to_string(LiquidMode mode) {
   return choice_name(mode, liquid_choices);
 }

@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include "agglo/laws/damping_laws.hpp"
+
 namespace agglo {
 
-std::vector<std::string> convergence_warnings(const Config& c, const StabilityLimits& limits) {
+std::vector<std::string> convergence_warnings(const Config& c, const StabilityLimits& limits,
+                                              std::size_t granule_particles) {
   std::vector<std::string> out;
   const double I = c.compress.inertial_number;
   if (!c.compress.platen_speed && I > kFastestConvergedInertialNumber)
@@ -13,6 +16,14 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         "the platen's impact (strain 0.007 and 0.026 against 0.11-0.18; sigma_p +2 and +26 %, "
         "docs/convergence.md)",
         I, kFastestConvergedInertialNumber));
+  else if (!c.compress.platen_speed && I > kSpecInertialNumber &&
+           granule_particles > kLargestGranuleLoadedFaster)
+    out.push_back(fmt::format(
+        "compress.inertial_number = {} is faster than SPEC's {} on a granule of {} particles: on "
+        "the paper preset's 5000-particle granules 5e-3 read sigma_p +5.1 % (size ratio 1) and "
+        "+5.2 % (size ratio 5) above 1e-3, beyond the scatter between such granules at size "
+        "ratio 1 (docs/convergence.md); faster loading was shown harmless only up to {} particles",
+        I, kSpecInertialNumber, granule_particles, kLargestGranuleLoadedFaster));
   if (!limits.automatic && limits.dt > kAutoDampingSafety * limits.dt_damping)
     out.push_back(fmt::format(
         "run.dt = {:g} s is {:.2f} x the damping limit {:.3g} s: stable, but at 0.93 x it moved "
@@ -21,16 +32,16 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         limits.dt, limits.dt / limits.dt_damping, limits.dt_damping, kAutoDampingSafety));
   // Only where the cap binds does it change a run (under Table 1's gamma: size ratios above 1,
   // or a cap below 1).
-  const bool lowered =
-      (c.contact.damping == DampingMode::capped && c.contact.damping_ratio < 1.0) ||
-      c.contact.damping == DampingMode::capped_per_mode;
+  const double zeta_cap = c.law_parameters[kDampingRatio];
+  const bool lowered = (c.contact.damping == CappedDamping::name && zeta_cap < 1.0) ||
+                       c.contact.damping == CappedPerModeDamping::name;
   if (lowered && !limits.capped.empty())
     out.push_back(fmt::format(
         "contact.damping = \"{}\" with contact.damping_ratio = {} damps less than the paper "
         "preset (\"capped\" at 1) on the {} pair classes where the cap binds: at size ratio 5 "
         "that raised sigma_p by +3 to +6 % on average (zeta_cap 0.5 and 0.2, \"capped_per_mode\"), "
         "beyond the samples' scatter (docs/convergence.md)",
-        to_string(c.contact.damping), c.contact.damping_ratio, limits.capped.size()));
+        c.contact.damping, zeta_cap, limits.capped.size()));
   if (c.run.spring_safety > kLargestMeasuredSpringSafety)
     out.push_back(fmt::format(
         "run.spring_safety = {} is beyond the largest measured in docs/convergence.md ({})",

@@ -6,6 +6,7 @@
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/laws/law_parameter.hpp"
 
 namespace agglo {
@@ -32,6 +33,7 @@ void add_list(std::vector<const LawParameter*>& out) {
 const std::vector<const LawParameter*>& law_parameters() {
   static const std::vector<const LawParameter*> all = [] {
     std::vector<const LawParameter*> out;
+    add_list<DampingLaws>(out);  // first: contact.damping_ratio's place in to_toml's records
     add_list<NormalLaws>(out);
     add_list<TangentialLaws>(out);
     add_list<BridgeLaws>(out);

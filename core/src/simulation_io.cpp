@@ -14,13 +14,16 @@
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/stepper.hpp"
 
 namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d35;  // "ASM5"
+constexpr std::uint32_t kStateTag = 0x41534d36;  // "ASM6"
+// Written before the damping laws owned zeta: contact.damping_ratio among the contact's numbers.
+constexpr std::uint32_t kStateTagFixedDampingRatio = 0x41534d35;  // "ASM5"
 // Written before the laws' parameters were saved by name: c_lambda among the contact's numbers,
 // eta after gamma_s, E and nu after the laws.
 constexpr std::uint32_t kStateTagFixedLawFields = 0x41534d34;  // "ASM4"
@@ -54,10 +57,9 @@ Vec3 get_vec3(io::BinaryReader& r) {
 // The laws' own parameters go by name (laws/law_parameter.hpp), so a law that brings one needs
 // no change here.
 void put_params(io::BinaryWriter& w, const ContactParams& c) {
-  for (double v :
-       {c.k_n, c.k_t, c.gamma_n, c.gamma_t, c.friction, c.damping_ratio, c.kappa, c.contact_angle})
+  for (double v : {c.k_n, c.k_t, c.gamma_n, c.gamma_t, c.friction, c.kappa, c.contact_angle})
     w.put(v);
-  w.put(static_cast<std::uint8_t>(c.damping));
+  w.put(static_cast<std::uint8_t>(c.damping_law));
   w.put(static_cast<std::uint8_t>(c.bridge_law));
   w.put(c.surface_tension);
   w.put(static_cast<std::uint8_t>(c.normal_law));
@@ -95,20 +97,23 @@ void read_named_law_parameters(io::BinaryReader& r, ContactParams& c) {
 }
 
 ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
-  const bool named_parameters = tag == kStateTag;
+  const bool named_parameters = tag == kStateTag || tag == kStateTagFixedDampingRatio;
   const bool with_bridge_law = tag != kStateTagRichefeuOnly;
-  const bool with_contact_laws = tag == kStateTag || tag == kStateTagFixedLawFields;
+  const bool with_contact_laws = named_parameters || tag == kStateTagFixedLawFields;
   ContactParams c;  // every law parameter at its default, until read
-  for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction, &c.damping_ratio, &c.kappa,
-                    &c.contact_angle}) {
-    *v = r.get<double>();
-    if (!(std::isfinite(*v) && *v >= 0)) throw InputError(r.origin() + ": damaged (contact law)");
-  }
+  const auto read_number = [&](double& v) {
+    v = r.get<double>();
+    if (!(std::isfinite(v) && v >= 0)) throw InputError(r.origin() + ": damaged (contact law)");
+  };
+  for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction})
+    read_number(*v);
+  if (tag != kStateTag) read_law_parameter(r, c, kDampingRatio);
+  for (double* v : {&c.kappa, &c.contact_angle})
+    read_number(*v);
   if (!named_parameters) read_law_parameter(r, c, kLambdaPrefactor);
-  const auto mode = r.get<std::uint8_t>();
-  if (mode > static_cast<std::uint8_t>(DampingMode::capped_per_mode))
-    throw InputError(r.origin() + ": damaged (damping mode)");
-  c.damping = static_cast<DampingMode>(mode);
+  c.damping_law = r.get<std::uint8_t>();
+  if (c.damping_law >= std::tuple_size_v<DampingLaws>)
+    throw InputError(r.origin() + ": damaged (damping law)");
   c.bridge_law = 0;
   c.laws.set(kBridgeViscosity, 0.0);
   if (with_bridge_law) {
@@ -225,8 +230,8 @@ struct SimulationCodec {
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
     const auto tag = r.get<std::uint32_t>();
-    if (tag != kStateTag && tag != kStateTagFixedLawFields && tag != kStateTagLinearOnly &&
-        tag != kStateTagRichefeuOnly)
+    if (tag != kStateTag && tag != kStateTagFixedDampingRatio && tag != kStateTagFixedLawFields &&
+        tag != kStateTagLinearOnly && tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
     ParticleStore p;
     each_field(p, [&](auto& v) { r.get_vector(v); });

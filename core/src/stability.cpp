@@ -12,6 +12,7 @@
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact.hpp"
 #include "agglo/laws/contact_laws.hpp"
+#include "agglo/laws/damping_laws.hpp"
 #include "agglo/particles.hpp"
 
 namespace agglo {
@@ -59,6 +60,8 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
   partners.push_back(kWall);
 
   out.dt_damping = std::numeric_limits<double>::infinity();
+  bool capping = false;  // whether the damping law can lower a dashpot below Table 1's gamma
+  with_law<DampingLaws>(c.damping_law, [&]<class Damping>(Damping) { capping = Damping::caps; });
   for (double r : radii) {
     const double m = sphere_mass(r, s.density);
     for (double q : partners) {
@@ -72,8 +75,6 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
                         });
       const double gn = d.normal;
       const double gt = s.tangential ? d.tangential : 0.0;
-      const bool capping =
-          c.damping == DampingMode::capped || c.damping == DampingMode::capped_per_mode;
       if (capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
         out.capped.push_back({r, q, gn, gt});
       // The bridges' lubrication adds its dashpot at h_min to the normal channel (walls are dry).
@@ -129,8 +130,8 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
         "run.dt = {:g} s is unstable: the damping limit dt * sum(gamma)/m < 2 gives dt < {:.3g} s, "
         "set by particles of radius {} with up to {} contacts (contact.damping = \"{}\", "
         "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}",
-        dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping, to_string(c.damping),
-        c.gamma_n, c.gamma_t,
+        dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping,
+        law_name<DampingLaws>(c.damping_law), c.gamma_n, c.gamma_t,
         viscosity > 0.0
             ? fmt::format(", the bridges' lubrication capillary.viscosity = {:g} Pa s", viscosity)
             : "",

@@ -14,8 +14,6 @@ namespace agglo {
 // SPEC §2's spring limit dt <= 0.1 sqrt(m*/k): 31 steps a contact duration (run.spring_safety).
 inline constexpr double kDefaultSpringSafety = 0.1;
 
-// "capped_per_mode" is last: checkpoints store the mode as its index.
-enum class DampingMode { viscous, ratio, capped, capped_per_mode };
 enum class LiquidMode { uniform, local };
 enum class LiquidAmount { volume_ratio, debonding_distance };
 enum class MeanRadius { number, volume };
@@ -28,13 +26,12 @@ struct ParticlesConfig {
 };
 
 struct ContactConfig {
-  double k_n = 1000.0;    // normal stiffness (N/m), > 0
-  double k_t = 800.0;     // tangential stiffness (N/m), > 0
-  double gamma_n = 5e-5;  // normal damping coefficient (N s/m), >= 0
-  double gamma_t = 5e-5;  // tangential damping coefficient (N s/m), >= 0
-  double friction = 0.4;  // Coulomb friction coefficient mu, >= 0
-  DampingMode damping = DampingMode::viscous;
-  double damping_ratio = 1.0;         // zeta for "ratio", zeta_cap for "capped", > 0
+  double k_n = 1000.0;                // normal stiffness (N/m), > 0
+  double k_t = 800.0;                 // tangential stiffness (N/m), > 0
+  double gamma_n = 5e-5;              // normal damping coefficient (N s/m), >= 0
+  double gamma_t = 5e-5;              // tangential damping coefficient (N s/m), >= 0
+  double friction = 0.4;              // Coulomb friction coefficient mu, >= 0
+  std::string damping = "viscous";    // the dashpots, a name of laws/damping_laws.hpp's list
   std::string normal = "linear";      // the normal law, a name of laws/contact_laws.hpp's list
   std::string tangential = "linear";  // the tangential law, likewise
   bool operator==(const ContactConfig&) const = default;
@@ -173,7 +170,6 @@ Config parse_config(const std::string& toml_text, const std::string& origin);
 // and loadable again by load_config to the same Config.
 std::string to_toml(const Config& config);
 
-std::string to_string(DampingMode mode);
 std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "agglo/config.hpp"
 #include "agglo/vec3.hpp"
 
 namespace agglo {
@@ -65,44 +64,9 @@ inline bool below_rupture_distance(double h, double bond_volume, double contact_
   return g * g * g < bond_volume;
 }
 
-// Damping coefficient of one pair (N s/m) under the damping mode of SPEC §2: the constant gamma
-// ("viscous"), 2 zeta sqrt(k m*) ("ratio"), or the smaller of the two ("capped"). The kernels pass
-// k = k_n for the tangential dashpot too: the cap is a stability device, and with k_n Table 1's
-// gamma_t stays untouched for 10 µm pairs (with k_t it would be cut to 0.93 of itself).
-// "capped_per_mode" caps the normal dashpot as "capped" does.
-inline double pair_damping(DampingMode mode, double gamma, double zeta, double stiffness,
-                           double effective_mass) {
-  const double from_ratio = 2.0 * zeta * std::sqrt(stiffness * effective_mass);
-  switch (mode) {
-    case DampingMode::viscous:
-      return gamma;
-    case DampingMode::ratio:
-      return from_ratio;
-    case DampingMode::capped:
-    case DampingMode::capped_per_mode:
-      return std::min(gamma, from_ratio);
-  }
-  return gamma;
-}
-
 // m (1/m + R^2/I) for a solid sphere: the contact point of a pair moves tangentially as if its
 // effective mass were m* / 3.5, spin included.
 inline constexpr double kSphereTangentialMobility = 3.5;
-
-// The tangential dashpot of one pair (N s/m). Every mode but "capped_per_mode" is pair_damping()
-// with k_n (see above). "capped_per_mode" caps it at zeta_cap times the critical damping of the
-// tangential mode itself, 2 sqrt(k_t m* / 3.5): stiffness k_t, the contact point's mass with
-// spin. At size ratios 2 and 5 that halves the tangential dashpot of the capped classes, whose
-// rate (counted 3.5x) is what sets the damping limit of the step (stability.hpp), so the step
-// is about twice as long; at 10 µm it also halves Table 1's gamma_t, which is twice critical for
-// that mode. Off by default: bench/RESULTS.md ("Time to science") has its first look at sigma_p.
-inline double tangential_damping(DampingMode mode, double gamma_t, double zeta, double k_n,
-                                 double k_t, double effective_mass) {
-  if (mode != DampingMode::capped_per_mode)
-    return pair_damping(mode, gamma_t, zeta, k_n, effective_mass);
-  return std::min(gamma_t,
-                  2.0 * zeta * std::sqrt(k_t * effective_mass / kSphereTangentialMobility));
-}
 
 // The tangential spring xi carried over from the last step, turned into the current tangent plane
 // (normal n) with its length kept, so a rolling pair does not lose or gain stored elastic energy.

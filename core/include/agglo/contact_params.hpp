@@ -17,9 +17,8 @@ struct ContactParams {
   double k_n, k_t;          // (N/m)
   double gamma_n, gamma_t;  // (N s/m)
   double friction;          // particle-particle mu
-  DampingMode damping;
-  double damping_ratio;        // zeta ("ratio") or zeta_cap ("capped")
-  std::size_t normal_law;      // contact.normal as its index in NormalLaws (laws/contact_laws.hpp)
+  std::size_t damping_law;  // contact.damping as its index in DampingLaws (laws/damping_laws.hpp)
+  std::size_t normal_law;   // contact.normal as its index in NormalLaws (laws/contact_laws.hpp)
   std::size_t tangential_law;  // contact.tangential as its index in TangentialLaws
   std::size_t bridge_law;      // capillary.law as its index in BridgeLaws (laws/bridge_laws.hpp)
   double kappa;                // capillary prefactor (N/m)

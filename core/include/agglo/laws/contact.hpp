@@ -1,7 +1,8 @@
 #pragma once
 // What a normal and a tangential contact law are to the engine (SPEC §2, eq. 1 and 5; "Other laws
-// beside the paper's"). Both act only in contact (h < 0, an overlap of depth -h); the dashpots,
-// the Coulomb test and the spring's history are the engine's, shared by every law.
+// beside the paper's"). Both act only in contact (h < 0, an overlap of depth -h); the Coulomb
+// test and the spring's history are the engine's, shared by every law, and the dashpots are the
+// damping law's (damping.hpp).
 //
 // A normal law (contact.normal) is a struct with
 //   name                                its value of the key;
@@ -23,6 +24,8 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/contact_params.hpp"
+#include "agglo/laws/damping.hpp"
+#include "agglo/laws/damping_laws.hpp"
 
 namespace agglo {
 
@@ -39,10 +42,6 @@ inline double effective_radius(double r_i, double r_j) {
 // spare.
 inline constexpr double kStabilityOverlap = 0.01;
 
-struct Stiffnesses {
-  double normal, tangential;  // (N/m)
-};
-
 // The laws' stiffness between bodies of effective radius R* at kStabilityOverlap R*: k_n and k_t
 // themselves for the paper's springs.
 template <class Normal, class Tangential>
@@ -53,19 +52,17 @@ Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius)
       Tangential::stiffness(c.k_t, Tangential::constant(c, effective_radius), std::sqrt(depth))};
 }
 
-struct Dashpots {
-  double normal, tangential;  // (N s/m)
-};
-
-// A contact's dashpots under contact.damping (contact_law.hpp's pair_damping and
-// tangential_damping) with the laws' reference_stiffness(): the paper's springs give k_n and
-// k_t, so their dashpots are those of SPEC §2 bit for bit.
+// A contact's dashpots under its damping law (contact.damping, damping_laws.hpp) with the laws'
+// reference_stiffness(): the paper's springs give k_n and k_t, so their dashpots are those of
+// SPEC §2 bit for bit. The damping law is chosen here, a switch on its index like the enum it
+// replaced: called per pair at list builds and per wall contact, never in the pair loop.
 template <class Normal, class Tangential>
 Dashpots contact_dashpots(const ContactParams& c, double effective_radius, double effective_mass) {
   const Stiffnesses k = reference_stiffness<Normal, Tangential>(c, effective_radius);
-  return {pair_damping(c.damping, c.gamma_n, c.damping_ratio, k.normal, effective_mass),
-          tangential_damping(c.damping, c.gamma_t, c.damping_ratio, k.normal, k.tangential,
-                             effective_mass)};
+  Dashpots d{};
+  with_law<DampingLaws>(
+      c.damping_law, [&]<class Damping>(Damping) { d = Damping::dashpots(c, k, effective_mass); });
+  return d;
 }
 
 struct ContactForceOfLaws {

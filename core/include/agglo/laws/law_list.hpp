@@ -22,6 +22,12 @@ std::vector<std::string> law_names() {
   (std::make_index_sequence<std::tuple_size_v<List>>{});
 }
 
+// The name of the law of index `law` (< the list's size).
+template <class List>
+std::string law_name(std::size_t law) {
+  return law_names<List>().at(law);
+}
+
 // The index of the law called `name`, or the list's size for none.
 template <class List>
 std::size_t law_index(std::string_view name) {
