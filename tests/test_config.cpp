@@ -257,7 +257,7 @@ TEST_F(ConfigFiles, ErrorsInFilesNameFileAndLine) {
 TEST(ConfigErrors, UnknownKeyListsTheKnownOnes) {
   const std::string msg = parse_error("[contact]\nk_n = 1000\nk_nn = 5\n");
   EXPECT_NE(msg.find("config.toml:3: unknown key 'contact.k_nn' (known keys of [contact]: k_n, "
-                     "k_t, gamma_n, gamma_t, friction, damping, normal, tangential, damping_ratio, "
+                     "k_t, gamma_n, gamma_t, friction, damping, damping_ratio, normal, tangential, "
                      "youngs_modulus, poisson_ratio)"),
             std::string::npos)
       << msg;
@@ -376,7 +376,12 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
   // existed still match.
   for (const char* key : {"normal =", "tangential =", "youngs_modulus", "poisson_ratio"})
     EXPECT_EQ(to_toml(Config{}).find(key), std::string::npos) << key;
-  // Every damping mode goes with them (their stiffness at 1 % overlap stands for k_n and k_t).
+  // zeta, a damping law's parameter, stays where the records have always had it, right after
+  // contact.damping, also where contact.normal is written.
+  EXPECT_NE(to_toml(load_config({}, {"contact.normal=hertz"}))
+                .find("damping = \"viscous\"\ndamping_ratio = 1.0\nnormal = \"hertz\"\n"),
+            std::string::npos);
+  // Every damping law goes with them (their stiffness at 1 % overlap stands for k_n and k_t).
   EXPECT_EQ(load_config({}, {"contact.normal=hertz", "contact.damping=capped"}).contact.damping,
             "capped");
   // A Config built in code is checked where the run takes it.

@@ -88,6 +88,11 @@ TEST_F(RunApp, FinishedStagesAreReusedAndAChangedKeyRedoesOnlyWhatItFeeds) {
   EXPECT_EQ(read_all(point / "granule/granule.xyzr"), granule);
   EXPECT_NE(read_all(point / "compress/series.csv"), series) << "the compression was redone";
 
+  // The damping law's zeta feeds the packing's dashpots: it is packed again.
+  const test::AppResult zeta = test::run_app("run", args("--set contact.damping_ratio=0.5"));
+  ASSERT_EQ(zeta.exit_code, 0) << zeta.output;
+  EXPECT_EQ(zeta.output.find("reusing the packing"), std::string::npos) << zeta.output;
+
   // The seed feeds the packing, so everything after it is redone.
   const test::AppResult seed = test::run_app("run", args("--seed 5"));
   ASSERT_EQ(seed.exit_code, 0) << seed.output;

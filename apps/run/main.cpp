@@ -30,6 +30,7 @@
 #include "agglo/errors.hpp"
 #include "agglo/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/laws/damping.hpp"
 #include "agglo/run_summary.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
@@ -73,6 +74,9 @@ Config pack_keys(const Config& c) {
   // so the particle friction is no input of the packing: the points of a study that differ only
   // in friction then share one packing and granule (SPEC §4.5).
   k.contact.friction = ContactConfig{}.friction;
+  // The packing's dashpots are the damping law's, zeta included; the other laws' parameters are
+  // not its inputs (it compacts with the paper's springs and no bridge).
+  k.law_parameters.set(kDampingRatio, c.law_parameters[kDampingRatio]);
   k.pack = c.pack;
   k.run.seed = c.run.seed;
   k.run.dt = c.run.dt;

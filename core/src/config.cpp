@@ -525,13 +525,16 @@ Key law_parameter_key(const LawParameter& p) {
   return key;
 }
 
-// The sections of the schema, each followed by the laws' parameters that belong to it.
+// The sections of the schema, each followed by the laws' parameters that belong to it (but for
+// one the schema places itself, by law_parameter_key, where records have always had it).
 std::vector<Section> with_law_parameters(std::vector<Section> sections) {
   for (const LawParameter* p : law_parameters()) {
     const auto section = std::find_if(sections.begin(), sections.end(),
                                       [&](const Section& s) { return s.name == p->section; });
     if (section == sections.end()) std::abort();  // a law's key in no section: a programming error
-    section->keys.push_back(law_parameter_key(*p));
+    const bool placed = std::any_of(section->keys.begin(), section->keys.end(),
+                                    [&](const Key& k) { return k.name == p->key; });
+    if (!placed) section->keys.push_back(law_parameter_key(*p));
   }
   return sections;
 }
@@ -562,6 +565,9 @@ std::vector<Section> make_schema() {
                 law_key<DampingLaws>("damping", &C::contact, &ContactConfig::damping)),
             "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2); "
             "under Hertz or Mindlin k is their stiffness at an overlap of 1 % of R*"),
+        // zeta, the damping laws' own (laws/damping.hpp), where it stood before laws owned it:
+        // the stage records of runs under Hertz (contact.normal written) keep matching.
+        law_parameter_key(kDampingRatio),
         doc(law_key<NormalLaws>("normal", &C::contact, &ContactConfig::normal),
             "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; SPEC "
             "§2, \"Other laws\")"),

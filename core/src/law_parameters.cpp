@@ -33,7 +33,7 @@ void add_list(std::vector<const LawParameter*>& out) {
 const std::vector<const LawParameter*>& law_parameters() {
   static const std::vector<const LawParameter*> all = [] {
     std::vector<const LawParameter*> out;
-    add_list<DampingLaws>(out);  // first: contact.damping_ratio's place in to_toml's records
+    add_list<DampingLaws>(out);
     add_list<NormalLaws>(out);
     add_list<TangentialLaws>(out);
     add_list<BridgeLaws>(out);

@@ -22,7 +22,8 @@ namespace agglo {
 namespace {
 
 constexpr std::uint32_t kStateTag = 0x41534d36;  // "ASM6"
-// Written before the damping laws owned zeta: contact.damping_ratio among the contact's numbers.
+// Written before the damping laws owned zeta: contact.damping_ratio among the contact's numbers
+// (read now with the law's range, > 0, which the configuration has always required).
 constexpr std::uint32_t kStateTagFixedDampingRatio = 0x41534d35;  // "ASM5"
 // Written before the laws' parameters were saved by name: c_lambda among the contact's numbers,
 // eta after gamma_s, E and nu after the laws.
@@ -80,8 +81,8 @@ void read_law_parameter(io::BinaryReader& r, ContactParams& c, const LawParamete
   c.laws.set(p, value);
 }
 
-// The parameters by name (ASM5); one this build's laws do not declare is refused by name, one the
-// file lacks (a checkpoint from before its law) keeps its default.
+// The parameters by name (ASM5, ASM6); one this build's laws do not declare is refused by name, one
+// the file lacks (a checkpoint from before its law) keeps its default.
 void read_named_law_parameters(io::BinaryReader& r, ContactParams& c) {
   const auto count = r.get<std::uint64_t>();
   if (count > 1000) throw InputError(r.origin() + ": damaged (law parameters)");

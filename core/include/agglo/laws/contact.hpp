@@ -37,7 +37,7 @@ inline double effective_radius(double r_i, double r_j) {
 
 // The overlap, as a fraction of R*, at which a law whose stiffness grows with the overlap (Hertz,
 // Mindlin) is taken to have its stiffness where one number is needed: the spring limit of the
-// time step, and the 2 zeta sqrt(k m*) of the damping modes. The capillary forces of the paper's
+// time step, and the 2 zeta sqrt(k m*) of the damping laws. The capillary forces of the paper's
 // granules press contacts to about 10^-4 R*; 1 % covers the platens' at the peak with room to
 // spare.
 inline constexpr double kStabilityOverlap = 0.01;
@@ -54,8 +54,8 @@ Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius)
 
 // A contact's dashpots under its damping law (contact.damping, damping_laws.hpp) with the laws'
 // reference_stiffness(): the paper's springs give k_n and k_t, so their dashpots are those of
-// SPEC §2 bit for bit. The damping law is chosen here, a switch on its index like the enum it
-// replaced: called per pair at list builds and per wall contact, never in the pair loop.
+// SPEC §2 bit for bit. The damping law is chosen here, by its index (with_law): called per pair at
+// list builds and per wall contact, never in the pair loop.
 template <class Normal, class Tangential>
 Dashpots contact_dashpots(const ContactParams& c, double effective_radius, double effective_mass) {
   const Stiffnesses k = reference_stiffness<Normal, Tangential>(c, effective_radius);

@@ -1,7 +1,8 @@
 #pragma once
 // A list of laws (a std::tuple of law structs, each with a `name`) as a run chooses from it: the
 // names, a name's index, and the one runtime dispatch from an index to the law's type. The bridge,
-// normal and tangential laws are each such a list (bridge_laws.hpp, contact_laws.hpp).
+// normal, tangential and damping laws are each such a list (bridge_laws.hpp, contact_laws.hpp,
+// damping_laws.hpp).
 #include <cstddef>
 #include <cstdlib>
 #include <string>

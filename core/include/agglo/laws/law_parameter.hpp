@@ -37,8 +37,9 @@ struct LawParameter {
   std::string name() const { return std::string(section) + "." + std::string(key); }
 };
 
-// Every distinct parameter of the laws a run can compose (laws/contact_laws.hpp,
-// laws/bridge_laws.hpp and the bridges' viscosity), in the lists' order: law_parameters.cpp.
+// Every distinct parameter of the laws a run can compose (laws/damping_laws.hpp,
+// laws/contact_laws.hpp, laws/bridge_laws.hpp and the bridges' viscosity), in the lists' order:
+// law_parameters.cpp.
 const std::vector<const LawParameter*>& law_parameters();
 
 // The parameter called "section.key", or nullptr.
