@@ -201,14 +201,16 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
     std::string law;
     double viscosity;
     bool hertz_mindlin;
+    bool mass_scaled;
   };
-  const Model models[] = {{"richefeu", 0.0, false},
-                          {"willett", 0.0, false},
-                          {"richefeu", 1e-3, false},
-                          {"richefeu", 0.0, true}};
-  for (const auto& [law, viscosity, hertz_mindlin] : models) {
+  const Model models[] = {{"richefeu", 0.0, false, false},
+                          {"willett", 0.0, false, false},
+                          {"richefeu", 1e-3, false, false},
+                          {"richefeu", 0.0, true, false},
+                          {"richefeu", 0.0, false, true}};
+  for (const auto& [law, viscosity, hertz_mindlin, mass_scaled] : models) {
     SCOPED_TRACE(law + " viscosity " + std::to_string(viscosity) +
-                 (hertz_mindlin ? " hertz mindlin" : ""));
+                 (hertz_mindlin ? " hertz mindlin" : "") + (mass_scaled ? " mass scaled" : ""));
     Config c = small_config();
     c.capillary.law = law;
     c.law_parameters.set(kBridgeViscosity, viscosity);
@@ -220,6 +222,13 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
                            1e9);  // a softer material: a step not far below the springs'
       c.run.dt = std::nullopt;
     }
+    if (mass_scaled) {
+      // Dashpots ten times Table 1's, uncapped: their damping limit (1.3e-10 s) far below the
+      // step the springs allow, so every sphere is made heavier (about 9.6x).
+      c.compress.mass_scaling = MassScaling::damping;
+      c.contact.damping = "viscous";
+      c.contact.gamma_n = c.contact.gamma_t = 5e-4;
+    }
     c.compress.platen_speed = 0.05;
     c.compress.strain_max = 0.01;
     CompressionTest whole(c, fcc_ball(15e-6, 5e-6, 0.001, 2600.0));
@@ -228,6 +237,11 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
     first.advance(1333);  // mid-loading, between two rows
     ASSERT_EQ(first.phase(), CompressionTest::Phase::load);
     auto resumed = CompressionTest::load(first.save(), "memory");
+    EXPECT_EQ(resumed->simulation().mass_scale(), whole.simulation().mass_scale());
+    EXPECT_EQ(whole.simulation().mass_scale().empty(), !mass_scaled);
+    if (mass_scaled)
+      for (double f : whole.simulation().mass_scale())
+        EXPECT_GT(f, 9.0);
     run_to_end(whole);
     run_to_end(*resumed);
     ASSERT_EQ(whole.series().size(), resumed->series().size());
@@ -243,25 +257,29 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
   EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
   EXPECT_NE(last_rows[0], last_rows[3]) << "Hertz and Mindlin change nothing";
+  EXPECT_NE(last_rows[0], last_rows[4]) << "the mass-scaled run is the first one";
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
 // before the bridge laws, asm3-willett-viscous-file, asm4-hertz-mindlin-file and
 // asm5-named-law-parameters-file, interrupted runs of a 13-particle granule, and
-// asm6-damping-law-by-name-file, of the first 13 spheres of tests/fuzz/xyzr/fcc108.xyzr; byte 0 is
+// asm6-damping-law-by-name-file and asm7-mass-scaled-file, of the first 13 spheres of
+// tests/fuzz/xyzr/fcc108.xyzr; byte 0 is
 // the fuzz target's kind): the old one resumes as the paper's law without viscosity, the newer ones
 // with the laws and viscosity they were run with.
-ContactParams resumed_params(const std::string& seed_name) {
+std::unique_ptr<CompressionTest> resumed_seed(const std::string& seed_name) {
   std::ifstream in(std::string(AGGLO_SOURCE_DIR) + "/tests/fuzz/checkpoint/" + seed_name,
                    std::ios::binary);
   EXPECT_TRUE(in) << seed_name;
   const std::string seed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string path = ::testing::TempDir() + "agglo_" + seed_name + ".ckpt";
   std::ofstream(path, std::ios::binary) << seed.substr(1);
-  const auto resumed =
-      CompressionTest::load(io::read_checkpoint(path, "agglo-compress"), seed_name);
+  auto resumed = CompressionTest::load(io::read_checkpoint(path, "agglo-compress"), seed_name);
   std::filesystem::remove(path);
-  return resumed->simulation().params();
+  return resumed;
+}
+ContactParams resumed_params(const std::string& seed_name) {
+  return resumed_seed(seed_name)->simulation().params();
 }
 
 TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
@@ -303,6 +321,14 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   EXPECT_EQ(per_mode.laws[kDampingRatio], 0.5);
   EXPECT_EQ(per_mode.normal_law, law_index<NormalLaws>("linear"));
   EXPECT_EQ(per_mode.laws[kBridgeViscosity], 0.0);
+  EXPECT_TRUE(resumed_seed("asm6-damping-law-by-name-file")->simulation().mass_scale().empty())
+      << "ASM6 and older: real masses";
+  // asm7-mass-scaled-file: the first 13 spheres of fcc108.xyzr, the demo preset with
+  // compress.mass_scaling = "damping" and viscous dashpots of 5e-4 N s/m (each sphere 9.64x).
+  const auto scaled = resumed_seed("asm7-mass-scaled-file");
+  ASSERT_EQ(scaled->simulation().mass_scale().size(), 13u);
+  for (double f : scaled->simulation().mass_scale())
+    EXPECT_NEAR(f, 9.64, 0.01);
 }
 
 class DamagedCheckpoint : public ::testing::Test {

@@ -149,6 +149,7 @@ TEST(TimeStep, Table1ViscousAtSizeRatioFiveIsRefusedWithTheWayOut) {
     EXPECT_NE(m.find("radius 1 µm"), std::string::npos) << m;
     EXPECT_NE(m.find("\"capped\""), std::string::npos) << m;
     EXPECT_NE(m.find("\"auto\""), std::string::npos) << m;
+    EXPECT_NE(m.find("compress.mass_scaling = \"damping\""), std::string::npos) << m;
   }
 }
 
@@ -262,6 +263,137 @@ TEST(StabilityCriterion, EverySpringSafetyOfTheRangeKeepsTheUndampedClusterBound
 
 TEST(StabilityCriterion, FarBeyondTheSpringLimitTheUndampedClusterDiverges) {
   EXPECT_GT(undamped_energy_growth(2.0, 3000), 10.0);
+}
+
+// compress.mass_scaling = "damping": the factors against the limits worked out by hand.
+TEST(MassScaling, OnlyTheSpheresWhoseDampingLimitIsBelowTheStepGetHeavier) {
+  // The normal dashpot alone (frictionless, gamma_t = 0; Table 1's gamma_n on every pair, no
+  // cap), size ratio 5. A sphere of radius r touched by spheres of radius q < r has at most
+  // floor(12 (1 - cos 30°) / (1 - cos a)) of them, sin a = q / (r + q); the worst neighbour is the
+  // smallest, 1 µm (at least as large: 12).
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_t = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.tangential = false;
+  const auto contacts = [](double r, double q) {
+    const double cos_a = std::sqrt(1.0 - (q / (r + q)) * (q / (r + q)));
+    return std::floor(12.0 * (1.0 - std::sqrt(3.0) / 2.0) / (1.0 - cos_a));
+  };
+  EXPECT_EQ(contacts(2e-6, 1e-6), 28.0);
+  EXPECT_EQ(contacts(5e-6, 1e-6), 114.0);
+  const double gamma = 5e-5;
+  const double limit_1 = 2.0 * mass(1e-6) / (12.0 * gamma);  // SPEC §2's 3.6e-11 s
+  const double limit_2 = 2.0 * mass(2e-6) / (28.0 * gamma);
+  const double limit_5 = 2.0 * mass(5e-6) / (114.0 * gamma);
+  ParticleStore p;
+  p.add(0, {0, 0, 0}, 1e-6, 2600.0);
+  p.add(1, {1e-5, 0, 0}, 2e-6, 2600.0);
+  p.add(2, {2e-5, 0, 0}, 5e-6, 2600.0);
+  p.add(3, {3e-5, 0, 0}, 1e-6, 2600.0);
+  const double dt = 4.0 * limit_1;
+  StabilityLimits l = choose_time_step(c, s, dt, 1e-9, kDefaultSpringSafety, true);
+  EXPECT_EQ(l.dt, dt) << "a step 4x the damping limit is accepted: the masses make it stable";
+  EXPECT_THROW(choose_time_step(c, s, dt, 1e-9), InputError) << "and refused with real masses";
+  const std::vector<double> scale = damping_mass_scales(c, s, p, dt, l);
+  ASSERT_EQ(scale.size(), 4u);
+  // dt <= 0.8 x (s m)'s limit, the margin of dt = "auto".
+  EXPECT_NEAR(scale[0], dt / (0.8 * limit_1), 1e-12);  // 5
+  EXPECT_NEAR(scale[0], 5.0, 1e-12);
+  EXPECT_NEAR(scale[1], dt / (0.8 * limit_2), 1e-12);  // 1.46
+  EXPECT_GT(scale[1], 1.0);
+  EXPECT_GT(0.8 * limit_5, dt);
+  EXPECT_EQ(scale[2], 1.0) << "the 10 µm sphere keeps its mass";
+  EXPECT_EQ(scale[3], scale[0]);
+  EXPECT_EQ(l.mass_scaled_particles, 3u);
+  EXPECT_EQ(l.mass_scale_max, scale[0]);
+  // The record says so, and reads back; a real-mass record has no such fields (records written
+  // before the key existed stay as they were).
+  const nlohmann::json j = l.to_json();
+  EXPECT_EQ(j.at("mass_scaling"), true);
+  EXPECT_EQ(j.at("mass_scaled_particles"), 3);
+  EXPECT_EQ(StabilityLimits::from_json(j).to_json(), j);
+  EXPECT_FALSE(choose_time_step(c, s, std::nullopt, 1e-9).to_json().contains("mass_scaling"));
+}
+
+TEST(MassScaling, AutoTakesTheSpringLimitAtSizeRatioFive) {
+  // The paper preset's dashpots: the damping limit (7.9e-11 s x 0.8) binds with real masses; with
+  // mass scaling the step is the spring limit, 1.39e-10 s.
+  ContactParams c = table1();
+  c.damping_law = law_index<DampingLaws>("capped");
+  const StabilityLimits real = choose_time_step(c, sizes(5.0), std::nullopt, 1e-9);
+  const StabilityLimits scaled =
+      choose_time_step(c, sizes(5.0), std::nullopt, 1e-9, kDefaultSpringSafety, true);
+  EXPECT_EQ(real.dt, 0.8 * real.dt_damping);
+  EXPECT_EQ(scaled.dt, scaled.dt_spring);
+  EXPECT_EQ(scaled.dt_damping, real.dt_damping) << "the limit is still recorded";
+  EXPECT_NEAR(scaled.dt / real.dt, 2.2, 0.05);
+  // At size ratio 1 nothing binds but dt_max: the same step, and no sphere gets heavier.
+  const StabilityLimits one =
+      choose_time_step(c, sizes(1.0), std::nullopt, 1e-9, kDefaultSpringSafety, true);
+  StabilityLimits record = one;
+  EXPECT_EQ(one.dt, choose_time_step(c, sizes(1.0), std::nullopt, 1e-9).dt);
+  const ParticleStore p = test::fcc_cluster(2, 5e-6, 0.01, 0.0, 1);
+  for (double f : damping_mass_scales(c, sizes(1.0), p, one.dt, record))
+    EXPECT_EQ(f, 1.0);
+  EXPECT_EQ(record.mass_scaled_particles, 0u);
+}
+
+// Kinetic energy with the masses the kicks use plus the elastic energy: what the scaled dynamics
+// dissipates.
+double scaled_energy(const Simulation& sim, double k_n) {
+  const ParticleStore& p = sim.particles();
+  double e = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double s = sim.mass_scale().empty() ? 1.0 : sim.mass_scale()[i];
+    e += 0.5 * s * (norm2(p.velocity(i)) * p.mass(i) + norm2(p.angular_velocity(i)) * p.inertia(i));
+  }
+  for (double h : sim.pair_forces().gap)
+    e += h < 0 ? 0.5 * k_n * h * h : 0.0;
+  return e;
+}
+
+TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
+  // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless), which diverges at twice
+  // its damping limit with real masses (AtTwiceTheLimitTheClusterDiverges): with the masses of
+  // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the spring limit is 6.4x).
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_t = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.wall_friction = 0.0;
+  s.tangential = false;
+  StabilityLimits l = stability_limits(c, s);
+  ASSERT_GT(l.dt_spring, 6.0 * l.dt_damping);
+  for (const double factor : {2.0, 4.0, 6.0}) {
+    SCOPED_TRACE(factor);
+    ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);
+    const std::vector<double> scale = damping_mass_scales(c, s, p, factor * l.dt_damping, l);
+    EXPECT_NEAR(scale[0], factor / 0.8, 1e-12);
+    const double skin = Simulation::default_skin(p);
+    Simulation sim(std::move(p), c, factor * l.dt_damping, skin);
+    sim.set_mass_scale(scale);
+    const double e0 = scaled_energy(sim, c.k_n);
+    double worst = 0;
+    for (int k = 0; k < 3000; ++k) {
+      ASSERT_NO_THROW(sim.step()) << "step " << k;
+      worst = std::max(worst, scaled_energy(sim, c.k_n) / e0);
+    }
+    EXPECT_LE(worst, 1.0);
+    EXPECT_LT(scaled_energy(sim, c.k_n), 0.9 * e0) << "and it does dissipate";
+  }
+}
+
+TEST(MassScaling, TheSimulationRefusesFactorsItCannotUse) {
+  ParticleStore p = test::fcc_cluster(1, 1e-6, 0.01, 0.0, 1);
+  Simulation sim(p, table1(), 1e-11, Simulation::default_skin(p));
+  EXPECT_THROW(sim.set_mass_scale({1.0, 2.0}), std::invalid_argument) << "one per particle";
+  EXPECT_THROW(sim.set_mass_scale({1.0, 0.5, 1.0, 1.0}), std::invalid_argument) << ">= 1";
+  sim.set_mass_scale({1.0, 2.0, 1.0, 1.0});
+  EXPECT_EQ(sim.mass_scale()[1], 2.0);
+  sim.step();
+  EXPECT_THROW(sim.set_mass_scale({}), std::logic_error) << "before the first step only";
 }
 
 TEST(TimeStep, SpringSafetySetsTheSpringLimitAndItsRefusal) {

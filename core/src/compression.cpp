@@ -73,8 +73,12 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   const double wall_friction = config.compress.wall_friction.value_or(contact.friction);
   const SizeClasses sizes{granule.min_radius(), granule.max_radius(), config.particles.density,
                           wall_friction};
-  limits_ =
-      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety);
+  const bool scale_masses = config.compress.mass_scaling == MassScaling::damping;
+  limits_ = choose_time_step(contact, sizes, config.run.dt, config.run.dt_max,
+                             config.run.spring_safety, scale_masses);
+  std::vector<double> mass_scale;
+  if (scale_masses) mass_scale = damping_mass_scales(contact, sizes, granule, limits_.dt, limits_);
+  if (limits_.mass_scaled_particles == 0) mass_scale.clear();  // real masses: the same bits
 
   double sum_r = 0, sum_r3 = 0, sum_r4 = 0;
   for (double r : granule.radius) {
@@ -92,6 +96,7 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
 
   const double skin = Simulation::default_skin(granule);
   sim_ = std::make_unique<Simulation>(std::move(granule), contact, limits_.dt, skin);
+  sim_->set_mass_scale(std::move(mass_scale));
   PlanarWall bottom;
   bottom.name = "bottom";
   bottom.point = {0, 0, z_lo};

@@ -226,6 +226,8 @@ constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform
 constexpr Choice<LiquidAmount> amount_choices[] = {
     {"volume_ratio", LiquidAmount::volume_ratio},
     {"debonding_distance", LiquidAmount::debonding_distance}};
+constexpr Choice<MassScaling> mass_scaling_choices[] = {{"none", MassScaling::none},
+                                                        {"damping", MassScaling::damping}};
 constexpr Choice<MeanRadius> mean_radius_choices[] = {{"number", MeanRadius::number},
                                                       {"volume", MeanRadius::volume}};
 
@@ -502,6 +504,13 @@ Key law_key(std::string_view name, S Config::*section, std::string S::*field) {
   return key;
 }
 
+// Added after studies were run: left out of to_toml at its default, so that the records
+// (inputs.toml) of finished runs still match.
+Key omitted_at_default(Key key) {
+  key.omitted_at_default = true;
+  return key;
+}
+
 // A key that every run's records (inputs.toml) have held since before its values were laws.
 Key recorded_at_default(Key key) {
   key.omitted_at_default = false;
@@ -636,7 +645,12 @@ std::vector<Section> make_schema() {
             "platen friction; \"auto\": the particle friction"),
         allowing(doc(boolean_key("wet_platens", &C::compress, &CompressConfig::wet_platens),
                      "liquid bridges to the platens (not supported: the platens are dry)"),
-                 "false (true is read, then refused by agglo-compress)")}},
+                 "false (true is read, then refused by agglo-compress)"),
+        doc(omitted_at_default(choice_key("mass_scaling", &C::compress,
+                                          &CompressConfig::mass_scaling, mass_scaling_choices)),
+            "\"none\": real masses; \"damping\": the spheres whose dashpots would bind the step "
+            "made just heavy enough that they do not, and dt = \"auto\" set by the springs "
+            "(forces keep the real masses)")}},
       {"run",
        {doc(optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
             "time step; \"auto\": the largest the stability limits allow, at most run.dt_max"),
@@ -1015,6 +1029,9 @@ std::string to_string(LiquidAmount amount) {
 }
 std::string to_string(MeanRadius mean) {
   return choice_name(mean, mean_radius_choices);
+}
+std::string to_string(MassScaling scaling) {
+  return choice_name(scaling, mass_scaling_choices);
 }
 
 }  // namespace agglo

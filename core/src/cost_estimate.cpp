@@ -65,7 +65,8 @@ CompressionSteps compression_steps(const Config& config) {
   const SizeClasses sizes{0.5 * d_max / ratio, 0.5 * d_max, config.particles.density,
                           wall_friction};
   out.limits =
-      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety);
+      choose_time_step(contact, sizes, config.run.dt, config.run.dt_max, config.run.spring_safety,
+                       config.compress.mass_scaling == MassScaling::damping);
   out.dt = out.limits.dt;
   out.relax_steps = std::ceil(config.compress.relax_time / out.dt);
 

@@ -21,7 +21,9 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d36;  // "ASM6"
+constexpr std::uint32_t kStateTag = 0x41534d37;  // "ASM7"
+// Written before the kicks' mass scale (compress.mass_scaling) was saved: read with real masses.
+constexpr std::uint32_t kStateTagRealMasses = 0x41534d36;  // "ASM6"
 // Written before the damping laws owned zeta: contact.damping_ratio among the contact's numbers
 // (read now with the law's range, > 0, which the configuration has always required).
 constexpr std::uint32_t kStateTagFixedDampingRatio = 0x41534d35;  // "ASM5"
@@ -98,7 +100,8 @@ void read_named_law_parameters(io::BinaryReader& r, ContactParams& c) {
 }
 
 ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
-  const bool named_parameters = tag == kStateTag || tag == kStateTagFixedDampingRatio;
+  const bool named_parameters =
+      tag == kStateTag || tag == kStateTagRealMasses || tag == kStateTagFixedDampingRatio;
   const bool with_bridge_law = tag != kStateTagRichefeuOnly;
   const bool with_contact_laws = named_parameters || tag == kStateTagFixedLawFields;
   ContactParams c;  // every law parameter at its default, until read
@@ -108,7 +111,7 @@ ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
   };
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction})
     read_number(*v);
-  if (tag != kStateTag) read_law_parameter(r, c, kDampingRatio);
+  if (tag != kStateTag && tag != kStateTagRealMasses) read_law_parameter(r, c, kDampingRatio);
   for (double* v : {&c.kappa, &c.contact_angle})
     read_number(*v);
   if (!named_parameters) read_law_parameter(r, c, kLambdaPrefactor);
@@ -199,6 +202,7 @@ struct SimulationCodec {
     w.put(s.time_);
     w.put(s.steps_);
     w.put(s.lost_bonds_);
+    w.put_vector(s.mass_scale_);
     w.put<std::uint64_t>(s.walls_.size());
     for (std::size_t k = 0; k < s.walls_.size(); ++k) {
       const PlanarWall& wall = s.walls_[k];
@@ -231,8 +235,9 @@ struct SimulationCodec {
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
     const auto tag = r.get<std::uint32_t>();
-    if (tag != kStateTag && tag != kStateTagFixedDampingRatio && tag != kStateTagFixedLawFields &&
-        tag != kStateTagLinearOnly && tag != kStateTagRichefeuOnly)
+    if (tag != kStateTag && tag != kStateTagRealMasses && tag != kStateTagFixedDampingRatio &&
+        tag != kStateTagFixedLawFields && tag != kStateTagLinearOnly &&
+        tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
     ParticleStore p;
     each_field(p, [&](auto& v) { r.get_vector(v); });
@@ -261,8 +266,17 @@ struct SimulationCodec {
     s.gravity_ = get_vec3(r);
     s.time_ = r.get<double>();
     require(finite(s.gravity_) && std::isfinite(s.time_), r, "gravity or time");
-    s.steps_ = r.get<std::uint64_t>();
+    const auto steps = r.get<std::uint64_t>();
     s.lost_bonds_ = r.get<std::uint64_t>();
+    if (tag == kStateTag) {
+      std::vector<double> scale;
+      r.get_vector(scale, n);
+      if (!scale.empty() && scale.size() != n)
+        throw InputError(r.origin() + ": damaged (mass scale arrays)");
+      require(all_finite(scale) && all_at_least(scale, 1.0), r, "mass scale");
+      s.set_mass_scale(std::move(scale));  // before the clock is set: a scene not yet stepped
+    }
+    s.steps_ = steps;
     const auto walls = r.get<std::uint64_t>();
     if (walls > 64) throw InputError(r.origin() + ": damaged (wall count)");
     for (std::uint64_t k = 0; k < walls; ++k) {

@@ -50,45 +50,70 @@ std::string micro(double metres) {
 
 }  // namespace
 
+namespace {
+
+// The damping limit of a sphere of radius r (its own mass m), the worst neighbour among
+// `partners` (kWall for a wall), with the pair classes the damping law caps collected when
+// `capped` is given.
+struct DampingLimit {
+  double dt = std::numeric_limits<double>::infinity();
+  int contacts = 0;
+};
+
+DampingLimit damping_limit_of(const ContactParams& c, const SizeClasses& s,
+                              const std::vector<double>& partners, double r, double m,
+                              std::vector<CappedPairClass>* capped) {
+  DampingLimit out;
+  bool capping = false;  // whether the damping law can lower a dashpot below Table 1's gamma
+  with_law<DampingLaws>(c.damping_law, [&]<class Damping>(Damping) { capping = Damping::caps; });
+  for (double q : partners) {
+    // The dashpots are the pair's own (its real m*), whatever mass the sphere is given.
+    const double m_eff = effective_mass(sphere_mass(r, s.density), q, s.density);
+    // The dashpots of the laws (laws/contact.hpp), as the kernels take them.
+    Dashpots d{};
+    with_contact_laws(c.normal_law, c.tangential_law,
+                      [&]<class Normal, class Tangential>(Normal, Tangential) {
+                        d = contact_dashpots<Normal, Tangential>(
+                            c, q == kWall ? r : effective_radius(r, q), m_eff);
+                      });
+    const double gn = d.normal;
+    const double gt = s.tangential ? d.tangential : 0.0;
+    if (capped && capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
+      capped->push_back({r, q, gn, gt});
+    // The bridges' lubrication adds its dashpot at h_min to the normal channel (walls are dry).
+    const double gv =
+        q == kWall ? 0.0
+                   : lubrication_damping(lubrication_constants(c.laws[kBridgeViscosity], r, q));
+    const int z = max_contacts(r, q);
+    const double rate = z * std::max(gn + gv, kSphereTangentialMobility * gt) / m;
+    const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
+    if (limit < out.dt) out = {limit, z};
+  }
+  return out;
+}
+
+std::vector<double> partner_radii(const SizeClasses& s) {
+  std::vector<double> partners = sample_radii(s);
+  partners.push_back(kWall);
+  return partners;
+}
+
+}  // namespace
+
 StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
                                  double spring_safety) {
   StabilityLimits out;
   // The tangential channel counts whatever the friction: a friction sweep then runs every point
   // at the same step (at mu = 0 it carries no force, and the step is only smaller than needed).
-  const std::vector<double> radii = sample_radii(s);
-  std::vector<double> partners = radii;
-  partners.push_back(kWall);
-
+  const std::vector<double> partners = partner_radii(s);
   out.dt_damping = std::numeric_limits<double>::infinity();
-  bool capping = false;  // whether the damping law can lower a dashpot below Table 1's gamma
-  with_law<DampingLaws>(c.damping_law, [&]<class Damping>(Damping) { capping = Damping::caps; });
-  for (double r : radii) {
-    const double m = sphere_mass(r, s.density);
-    for (double q : partners) {
-      const double m_eff = effective_mass(m, q, s.density);
-      // The dashpots of the laws (laws/contact.hpp), as the kernels take them.
-      Dashpots d{};
-      with_contact_laws(c.normal_law, c.tangential_law,
-                        [&]<class Normal, class Tangential>(Normal, Tangential) {
-                          d = contact_dashpots<Normal, Tangential>(
-                              c, q == kWall ? r : effective_radius(r, q), m_eff);
-                        });
-      const double gn = d.normal;
-      const double gt = s.tangential ? d.tangential : 0.0;
-      if (capping && (gn < c.gamma_n || gt < c.gamma_t) && (q == kWall || q >= r))
-        out.capped.push_back({r, q, gn, gt});
-      // The bridges' lubrication adds its dashpot at h_min to the normal channel (walls are dry).
-      const double gv =
-          q == kWall ? 0.0
-                     : lubrication_damping(lubrication_constants(c.laws[kBridgeViscosity], r, q));
-      const int z = max_contacts(r, q);
-      const double rate = z * std::max(gn + gv, kSphereTangentialMobility * gt) / m;
-      const double limit = rate > 0.0 ? 2.0 / rate : std::numeric_limits<double>::infinity();
-      if (limit < out.dt_damping) {
-        out.dt_damping = limit;
-        out.radius_damping = r;
-        out.contacts_damping = z;
-      }
+  for (double r : sample_radii(s)) {
+    const DampingLimit d =
+        damping_limit_of(c, s, partners, r, sphere_mass(r, s.density), &out.capped);
+    if (d.dt < out.dt_damping) {
+      out.dt_damping = d.dt;
+      out.radius_damping = r;
+      out.contacts_damping = d.contacts;
     }
   }
   const double r = s.r_min;
@@ -112,11 +137,13 @@ StabilityLimits stability_limits(const ContactParams& c, const SizeClasses& s,
 
 StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
                                  std::optional<double> requested, double dt_max,
-                                 double spring_safety) {
+                                 double spring_safety, bool scale_masses) {
   StabilityLimits out = stability_limits(c, s, spring_safety);
+  out.mass_scaling = scale_masses;
   if (!requested) {
     out.automatic = true;
-    out.dt = std::min({dt_max, kAutoDampingSafety * out.dt_damping, out.dt_spring});
+    out.dt = scale_masses ? std::min(dt_max, out.dt_spring)
+                          : std::min({dt_max, kAutoDampingSafety * out.dt_damping, out.dt_spring});
     return out;
   }
   const double dt = *requested;
@@ -125,11 +152,13 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
       "Ways out: run.dt = \"auto\" (the largest stable step), a smaller run.dt, "
       "contact.damping = \"capped\" (gamma limited to 2 zeta sqrt(k m*) where it is overdamped) "
       "or contact.damping = \"ratio\"";
-  if (!(dt < out.dt_damping)) {
+  if (!scale_masses && !(dt < out.dt_damping)) {
     throw InputError(fmt::format(
         "run.dt = {:g} s is unstable: the damping limit dt * sum(gamma)/m < 2 gives dt < {:.3g} s, "
         "set by particles of radius {} with up to {} contacts (contact.damping = \"{}\", "
-        "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}",
+        "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}; in a compression, "
+        "compress.mass_scaling = \"damping\" (the light spheres given the inertia that makes "
+        "their dashpots stable)",
         dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping,
         law_name<DampingLaws>(c.damping_law), c.gamma_n, c.gamma_t,
         viscosity > 0.0
@@ -147,6 +176,27 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
   }
   out.dt = dt;
   return out;
+}
+
+std::vector<double> damping_mass_scales(const ContactParams& c, const SizeClasses& s,
+                                        const ParticleStore& particles, double dt,
+                                        StabilityLimits& limits) {
+  const std::vector<double> partners = partner_radii(s);
+  std::vector<double> scale(particles.size(), 1.0);
+  limits.mass_scale_max = 1.0;
+  limits.mass_scaled_particles = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const double r = particles.radius[i];
+    const DampingLimit d = damping_limit_of(c, s, partners, r, particles.mass(i), nullptr);
+    // The damping limit grows with the mass: m s gives s times the limit.
+    const double needed = dt / (kAutoDampingSafety * d.dt);
+    if (needed > 1.0) {
+      scale[i] = needed;
+      limits.mass_scale_max = std::max(limits.mass_scale_max, needed);
+      ++limits.mass_scaled_particles;
+    }
+  }
+  return scale;
 }
 
 StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
@@ -168,6 +218,10 @@ StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
   l.stiffness_spring = j.at("dt_limit_spring_stiffness").get<double>();
   // Records written before run.spring_safety existed used its default.
   l.spring_safety = j.value("dt_limit_spring_safety", kDefaultSpringSafety);
+  // Records written before compress.mass_scaling existed had real masses.
+  l.mass_scaling = j.value("mass_scaling", false);
+  l.mass_scale_max = j.value("mass_scale_max", 1.0);
+  l.mass_scaled_particles = j.value("mass_scaled_particles", std::uint64_t{0});
   for (const nlohmann::json& k : j.at("capped_pair_classes")) {
     CappedPairClass c;
     c.radius_i = k.at("radius_i").get<double>();
@@ -190,6 +244,12 @@ nlohmann::json StabilityLimits::to_json() const {
   j["dt_limit_spring_radius"] = radius_spring;
   j["dt_limit_spring_stiffness"] = stiffness_spring;
   j["dt_limit_spring_safety"] = spring_safety;
+  // Only where it is on: records of real-mass runs stay as they were.
+  if (mass_scaling) {
+    j["mass_scaling"] = true;
+    j["mass_scale_max"] = mass_scale_max;
+    j["mass_scaled_particles"] = mass_scaled_particles;
+  }
   j["capped_pair_classes"] = nlohmann::json::array();
   for (const CappedPairClass& k : capped) {
     j["capped_pair_classes"].push_back(

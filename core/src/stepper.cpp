@@ -31,6 +31,26 @@ std::size_t Simulation::add_wall(PlanarWall wall) {
   return walls_.size() - 1;
 }
 
+void Simulation::set_mass_scale(std::vector<double> scale) {
+  if (steps_ != 0) throw std::logic_error("Simulation::set_mass_scale after the first step");
+  const std::size_t n = particles_.size();
+  if (!scale.empty() && scale.size() != n)
+    throw std::invalid_argument("Simulation::set_mass_scale: one factor per particle");
+  for (double s : scale)
+    if (!(s >= 1.0) || !std::isfinite(s))
+      throw std::invalid_argument("Simulation::set_mass_scale: factors must be finite and >= 1");
+  mass_scale_ = std::move(scale);
+  kick_inv_mass_.clear();
+  kick_inv_inertia_.clear();
+  if (mass_scale_.empty()) return;
+  kick_inv_mass_.resize(n);
+  kick_inv_inertia_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    kick_inv_mass_[i] = particles_.inv_mass[i] / mass_scale_[i];
+    kick_inv_inertia_[i] = particles_.inv_inertia[i] / mass_scale_[i];
+  }
+}
+
 void Simulation::set_interaction_range(double range) {
   range_ = range;
   rebuild_pairs();
@@ -103,9 +123,24 @@ void Simulation::refresh_pair_forces() {
 
 namespace {
 
-// v += h F/m, w += h T/I for particle i: half a step's kick with h = dt/2.
-inline void kick(ParticleStore& p, std::size_t i, double h) {
-  const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
+// v += h F/m, w += h T/I for particle i: half a step's kick with h = dt/2. `Masses` gives the
+// kicks' 1/m and 1/I: the particles' own, or the scaled ones of compress.mass_scaling (a loop of
+// its own each, so that the real-mass loop is the one it always was).
+struct OwnMasses {
+  const ParticleStore& p;
+  double inv_mass(std::size_t i) const { return p.inv_mass[i]; }
+  double inv_inertia(std::size_t i) const { return p.inv_inertia[i]; }
+};
+struct ScaledMasses {
+  const double* kick_inv_mass;
+  const double* kick_inv_inertia;
+  double inv_mass(std::size_t i) const { return kick_inv_mass[i]; }
+  double inv_inertia(std::size_t i) const { return kick_inv_inertia[i]; }
+};
+
+template <class Masses>
+inline void kick(ParticleStore& p, const Masses& m, std::size_t i, double h) {
+  const double a = h * m.inv_mass(i), b = h * m.inv_inertia(i);
   p.vx[i] += a * p.fx[i];
   p.vy[i] += a * p.fy[i];
   p.vz[i] += a * p.fz[i];
@@ -117,15 +152,29 @@ inline void kick(ParticleStore& p, std::size_t i, double h) {
 }  // namespace
 
 void Simulation::half_kick() {
+  if (mass_scale_.empty())
+    half_kick_with(OwnMasses{particles_});
+  else
+    half_kick_with(ScaledMasses{kick_inv_mass_.data(), kick_inv_inertia_.data()});
+}
+
+template <class Masses>
+void Simulation::half_kick_with(const Masses& masses) {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double h = 0.5 * dt_;
 #pragma omp for schedule(static)
   for (std::size_t i = 0; i < n; ++i)
-    kick(p, i, h);
+    kick(p, masses, i, h);
 }
 
 bool Simulation::kick_and_drift() {
+  if (mass_scale_.empty()) return kick_and_drift_with(OwnMasses{particles_});
+  return kick_and_drift_with(ScaledMasses{kick_inv_mass_.data(), kick_inv_inertia_.data()});
+}
+
+template <class Masses>
+bool Simulation::kick_and_drift_with(const Masses& masses) {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double h = 0.5 * dt_, dt = dt_;
@@ -137,7 +186,7 @@ bool Simulation::kick_and_drift() {
   bool diverged = false, moved_too_far = !known;
 #pragma omp parallel for schedule(static) reduction(|| : diverged, moved_too_far)
   for (std::size_t i = 0; i < n; ++i) {
-    kick(p, i, h);
+    kick(p, masses, i, h);
     const double dx = dt * p.vx[i], dy = dt * p.vy[i], dz = dt * p.vz[i];
     p.x[i] += dx;
     p.y[i] += dy;

@@ -17,6 +17,9 @@ inline constexpr double kDefaultSpringSafety = 0.1;
 enum class LiquidMode { uniform, local };
 enum class LiquidAmount { volume_ratio, debonding_distance };
 enum class MeanRadius { number, volume };
+// compress.mass_scaling: real masses (SPEC), or the spheres whose dashpots would bind the step made
+// just heavy enough that they do not (stability.hpp).
+enum class MassScaling { none, damping };
 
 struct ParticlesConfig {
   double d_max = 10e-6;     // largest diameter (m), > 0
@@ -89,6 +92,7 @@ struct CompressConfig {
   int vtk_every = 0;                    // steps between VTK frames, 0 = none, >= 0
   std::optional<double> wall_friction;  // platen friction, >= 0; default the particle friction
   bool wet_platens = false;
+  MassScaling mass_scaling = MassScaling::none;
   bool operator==(const CompressConfig&) const = default;
 };
 
@@ -173,6 +177,7 @@ std::string to_toml(const Config& config);
 std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);
+std::string to_string(MassScaling scaling);
 
 // Sets cfg.liquid from one item of study.liquid ("volume_ratio=0.018",
 // "debonding_distance=0.1"), checked as the keys themselves are; throws InputError naming

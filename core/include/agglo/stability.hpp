@@ -16,6 +16,16 @@
 //  - spring: dt <= c sqrt(m*/k) for the lightest pair, c = run.spring_safety (0.1 by default: 31
 //    steps a contact duration), with k = max(k_n, 3.5 k_t) (the tangential mode with spin).
 // dt = "auto" takes min(dt_max, 0.8 x damping limit, spring limit).
+//
+// With compress.mass_scaling = "damping" the damping limit does not bind: dt = "auto" takes
+// min(dt_max, spring limit), and each sphere whose own damping limit (its radius, the worst
+// neighbour) is below dt / 0.8 is made heavier, mass and moment of inertia by the same factor,
+// until it is not (damping_mass_scales()). Its forces keep the real masses (the capped dashpots
+// their real m*): only its inertia in the kicks changes. (Taking a sphere's own dashpots, bounded
+// by a scalar sum(gamma), implicitly in the kick and its neighbours' explicitly is the same as a
+// kick with mass m + dt sum(gamma): this scaling is that update, with the margin of dt = "auto".)
+// The spring limit stays that of the real masses, which it only makes safer.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +34,7 @@
 
 #include "agglo/contact_law.hpp"
 #include "agglo/contact_params.hpp"
+#include "agglo/particles.hpp"
 
 namespace agglo {
 
@@ -55,6 +66,9 @@ struct StabilityLimits {
   double spring_safety = kDefaultSpringSafety;  // c of the spring limit
   double dt = 0;                                // the step taken (s)
   bool automatic = false;                       // dt = "auto"
+  bool mass_scaling = false;                    // compress.mass_scaling = "damping"
+  double mass_scale_max = 1;                    // largest factor given to a sphere's mass
+  std::uint64_t mass_scaled_particles = 0;      // spheres made heavier
   std::vector<CappedPairClass> capped;
   nlohmann::json to_json() const;
   // The inverse of to_json() (throws nlohmann::json exceptions on a malformed record).
@@ -66,9 +80,18 @@ StabilityLimits stability_limits(const ContactParams& params, const SizeClasses&
                                  double spring_safety = kDefaultSpringSafety);
 
 // The limits and the step: `requested` unset means "auto" (never above dt_max). Throws InputError
-// when a requested step is not below both limits.
+// when a requested step is not below both limits (below the spring limit alone when
+// `scale_masses`: the masses then make the dashpots stable, see damping_mass_scales()).
 StabilityLimits choose_time_step(const ContactParams& params, const SizeClasses& sizes,
                                  std::optional<double> requested, double dt_max,
-                                 double spring_safety = kDefaultSpringSafety);
+                                 double spring_safety = kDefaultSpringSafety,
+                                 bool scale_masses = false);
+
+// The factor by which each particle's mass and moment of inertia are multiplied at step dt so that
+// dt <= 0.8 x its damping limit (the margin of dt = "auto"); 1 where its real mass already allows
+// dt. Also fills `limits`' mass_scale_max and mass_scaled_particles.
+std::vector<double> damping_mass_scales(const ContactParams& params, const SizeClasses& sizes,
+                                        const ParticleStore& particles, double dt,
+                                        StabilityLimits& limits);
 
 }  // namespace agglo

@@ -53,6 +53,13 @@ class Simulation {
   // refreshes the per-pair forces; the particles' forces and the contact state are untouched.
   void set_interaction_range(double range);
 
+  // Multiplies particle i's mass and moment of inertia in the kicks by scale[i] (>= 1, one per
+  // particle; compress.mass_scaling, stability.hpp's damping_mass_scales()). Forces, the pair
+  // dashpots' m* and every measure keep the real masses. An empty vector: real masses (the
+  // default). Before the first step only.
+  void set_mass_scale(std::vector<double> scale);
+  const std::vector<double>& mass_scale() const { return mass_scale_; }
+
   // A uniform body acceleration (m/s^2); none by default (SPEC §2: 1e-5 of the capillary force).
   void set_gravity(Vec3 gravity);
   Vec3 gravity() const { return gravity_; }
@@ -107,6 +114,11 @@ class Simulation {
   void half_kick();
   // The first half kick and the drift; true when the pair list must be rebuilt.
   bool kick_and_drift();
+  // The two above with the kicks' masses (stepper.cpp: the particles' own, or scaled).
+  template <class Masses>
+  void half_kick_with(const Masses& masses);
+  template <class Masses>
+  bool kick_and_drift_with(const Masses& masses);
   [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
   // Runs a liquid update (activation or a step's) and grants the pair-list ranges it asks for,
@@ -134,6 +146,9 @@ class Simulation {
   PairForces pair_forces_;
   std::vector<WallCandidates> wall_candidates_;
   std::unique_ptr<LiquidBonds> liquid_;
+  // The kicks' 1/m and 1/I where masses are scaled (empty: the particles' own).
+  std::vector<double> mass_scale_;
+  AlignedVector<double> kick_inv_mass_, kick_inv_inertia_;
   friend struct SimulationCodec;
 };
 
