@@ -307,6 +307,9 @@ TEST(MassScaling, OnlyTheSpheresWhoseDampingLimitIsBelowTheStepGetHeavier) {
   EXPECT_EQ(scale[3], scale[0]);
   EXPECT_EQ(l.mass_scaled_particles, 3u);
   EXPECT_EQ(l.mass_scale_max, scale[0]);
+  const double total = 2.0 * mass(1e-6) + mass(2e-6) + mass(5e-6);
+  EXPECT_NEAR(l.mass_added_fraction,
+              (2.0 * (scale[0] - 1.0) * mass(1e-6) + (scale[1] - 1.0) * mass(2e-6)) / total, 1e-12);
   // The record says so, and reads back; a real-mass record has no such fields (records written
   // before the key existed stay as they were).
   const nlohmann::json j = l.to_json();

@@ -185,17 +185,21 @@ std::vector<double> damping_mass_scales(const ContactParams& c, const SizeClasse
   std::vector<double> scale(particles.size(), 1.0);
   limits.mass_scale_max = 1.0;
   limits.mass_scaled_particles = 0;
+  double total = 0, added = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
+    total += particles.mass(i);
     const double r = particles.radius[i];
     const DampingLimit d = damping_limit_of(c, s, partners, r, particles.mass(i), nullptr);
     // The damping limit grows with the mass: m s gives s times the limit.
     const double needed = dt / (kAutoDampingSafety * d.dt);
     if (needed > 1.0) {
       scale[i] = needed;
+      added += (needed - 1.0) * particles.mass(i);
       limits.mass_scale_max = std::max(limits.mass_scale_max, needed);
       ++limits.mass_scaled_particles;
     }
   }
+  limits.mass_added_fraction = total > 0.0 ? added / total : 0.0;
   return scale;
 }
 
@@ -222,6 +226,7 @@ StabilityLimits StabilityLimits::from_json(const nlohmann::json& j) {
   l.mass_scaling = j.value("mass_scaling", false);
   l.mass_scale_max = j.value("mass_scale_max", 1.0);
   l.mass_scaled_particles = j.value("mass_scaled_particles", std::uint64_t{0});
+  l.mass_added_fraction = j.value("mass_added_fraction", 0.0);
   for (const nlohmann::json& k : j.at("capped_pair_classes")) {
     CappedPairClass c;
     c.radius_i = k.at("radius_i").get<double>();
@@ -249,6 +254,7 @@ nlohmann::json StabilityLimits::to_json() const {
     j["mass_scaling"] = true;
     j["mass_scale_max"] = mass_scale_max;
     j["mass_scaled_particles"] = mass_scaled_particles;
+    j["mass_added_fraction"] = mass_added_fraction;
   }
   j["capped_pair_classes"] = nlohmann::json::array();
   for (const CappedPairClass& k : capped) {

@@ -69,6 +69,7 @@ struct StabilityLimits {
   bool mass_scaling = false;                    // compress.mass_scaling = "damping"
   double mass_scale_max = 1;                    // largest factor given to a sphere's mass
   std::uint64_t mass_scaled_particles = 0;      // spheres made heavier
+  double mass_added_fraction = 0;               // mass added, over the real total
   std::vector<CappedPairClass> capped;
   nlohmann::json to_json() const;
   // The inverse of to_json() (throws nlohmann::json exceptions on a malformed record).
@@ -89,7 +90,7 @@ StabilityLimits choose_time_step(const ContactParams& params, const SizeClasses&
 
 // The factor by which each particle's mass and moment of inertia are multiplied at step dt so that
 // dt <= 0.8 x its damping limit (the margin of dt = "auto"); 1 where its real mass already allows
-// dt. Also fills `limits`' mass_scale_max and mass_scaled_particles.
+// dt. Also fills `limits`' mass_scale_max, mass_scaled_particles and mass_added_fraction.
 std::vector<double> damping_mass_scales(const ContactParams& params, const SizeClasses& sizes,
                                         const ParticleStore& particles, double dt,
                                         StabilityLimits& limits);
