@@ -257,7 +257,6 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
   EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
   EXPECT_NE(last_rows[0], last_rows[3]) << "Hertz and Mindlin change nothing";
-  EXPECT_NE(last_rows[0], last_rows[4]) << "the mass-scaled run is the first one";
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build

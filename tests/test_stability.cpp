@@ -359,7 +359,8 @@ double scaled_energy(const Simulation& sim, double k_n) {
 TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
   // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless), which diverges at twice
   // its damping limit with real masses (AtTwiceTheLimitTheClusterDiverges): with the masses of
-  // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the spring limit is 6.4x).
+  // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the real masses' spring
+  // limit is 6.4x).
   ContactParams c = table1();
   c.friction = 0.0;
   c.gamma_t = 0.0;
@@ -386,6 +387,58 @@ TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
     EXPECT_LE(worst, 1.0);
     EXPECT_LT(scaled_energy(sim, c.k_n), 0.9 * e0) << "and it does dissipate";
   }
+}
+
+// Kinetic plus elastic energy of `sim` (with the kicks' masses) over `steps` steps: the largest
+// rise over the start, infinite once the run diverges.
+double worst_scaled_energy_growth(Simulation& sim, double k_n, int steps) {
+  const double e0 = scaled_energy(sim, k_n);
+  double worst = 0;
+  for (int k = 0; k < steps; ++k) {
+    try {
+      sim.step();
+    } catch (const DivergenceError&) {
+      return INFINITY;
+    }
+    const double e = scaled_energy(sim, k_n);
+    if (!std::isfinite(e)) return INFINITY;
+    worst = std::max(worst, e / e0);
+  }
+  return worst;
+}
+
+TEST(StabilityCriterion, MassScaledLightSpheresBesideRealMassHeavyOnesStayBounded) {
+  // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless, 12 contacts each) with every
+  // other sphere eight times as dense, at 4x the damping limit of the light ones: the light ones
+  // are scaled (5x), the heavy ones keep their real mass (4 / (0.8 x 8) < 1), side by side.
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_t = 0.0;
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.wall_friction = 0.0;
+  s.tangential = false;
+  StabilityLimits l = stability_limits(c, s);
+  const double dt = 4.0 * l.dt_damping;
+  const auto cluster = [] {
+    ParticleStore p = test::fcc_cluster(5, 1e-6, 0.01, 0.01, 11);
+    for (std::size_t i = 1; i < p.size(); i += 2) {
+      p.inv_mass[i] /= 8.0;
+      p.inv_inertia[i] /= 8.0;
+    }
+    return p;
+  };
+  ParticleStore p = cluster();
+  const std::vector<double> scale = damping_mass_scales(c, s, p, dt, l);
+  for (std::size_t i = 0; i < scale.size(); ++i)
+    ASSERT_NEAR(scale[i], i % 2 == 0 ? 5.0 : 1.0, 1e-12) << i;
+  const double skin = Simulation::default_skin(p);
+  Simulation scaled(std::move(p), c, dt, skin);
+  scaled.set_mass_scale(scale);
+  EXPECT_LE(worst_scaled_energy_growth(scaled, c.k_n, 3000), 1.0 + 1e-9);
+  // The same step with real masses creates energy until the cluster flies apart.
+  Simulation real(cluster(), c, dt, skin);
+  EXPECT_GT(worst_scaled_energy_growth(real, c.k_n, 3000), 10.0);
 }
 
 TEST(MassScaling, TheSimulationRefusesFactorsItCannotUse) {

@@ -42,7 +42,7 @@ std::string parameters(const Config& c) {
       "granules of {} particles cut from packings of {} (pack friction {}, pressure {} Pa); "
       "d_max {} µm; compression to strain {} at {}; liquid {} ({} mode); σ_c = γ_s/<R> with "
       "the {} mean radius (both are in study.csv); Z counts every liquid bond (Z without the "
-      "particles with fewer than two bonds is in study.csv too); damping \"{}\"; time step {}; "
+      "particles with fewer than two bonds is in study.csv too); damping \"{}\"; time step {}{}; "
       "series row every {} steps; run.seed {}",
       c.granule.particles, c.pack.particles, c.pack.friction, c.pack.pressure,
       c.particles.d_max * 1e6, k.strain_max,
@@ -54,6 +54,10 @@ std::string parameters(const Config& c) {
                         c.liquid.debonding_distance.value_or(NAN)),
       to_string(c.liquid.mode), to_string(c.measure.mean_radius), c.contact.damping,
       c.run.dt ? fmt::format("{} s", *c.run.dt) : fmt::format("auto (at most {} s)", c.run.dt_max),
+      k.mass_scaling == MassScaling::damping
+          ? ", the spheres whose dashpots would bind it made heavier (compress.mass_scaling = "
+            "\"damping\")"
+          : "",
       k.output_every, c.run.seed);
 }
 

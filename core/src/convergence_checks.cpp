@@ -24,7 +24,9 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         "+5.2 % (size ratio 5) above 1e-3, beyond the scatter between such granules at size "
         "ratio 1 (docs/convergence.md); faster loading was shown harmless only up to {} particles",
         I, kSpecInertialNumber, granule_particles, kLargestGranuleLoadedFaster));
-  if (!limits.automatic && limits.dt > kAutoDampingSafety * limits.dt_damping)
+  // Mass-scaled spheres run at 0.8 x their own damping limit whatever the step.
+  if (!limits.automatic && !limits.mass_scaling &&
+      limits.dt > kAutoDampingSafety * limits.dt_damping)
     out.push_back(fmt::format(
         "run.dt = {:g} s is {:.2f} x the damping limit {:.3g} s: stable, but at 0.93 x it moved "
         "sigma_p by -4 to -7 % on every granule of docs/convergence.md (size ratio 1); "
@@ -42,6 +44,15 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         "that raised sigma_p by +3 to +6 % on average (zeta_cap 0.5 and 0.2, \"capped_per_mode\"), "
         "beyond the samples' scatter (docs/convergence.md)",
         c.contact.damping, zeta_cap, limits.capped.size()));
+  // The scaling acts where the step is beyond 0.8 x the damping limit (size ratios 2 and 5 under
+  // the paper's dashpots); the study asks before any granule exists, so by the limits alone.
+  if (limits.mass_scaling && limits.dt > kAutoDampingSafety * limits.dt_damping &&
+      granule_particles > kLargestGranuleMassScaled)
+    out.push_back(fmt::format(
+        "compress.mass_scaling = \"damping\" on a granule of {} particles: within the scatter on "
+        "granules of up to {} particles, but on the paper preset's 5000-particle granule at size "
+        "ratio 5 and I = 1e-3 it read sigma_p 13 % high (docs/convergence.md)",
+        granule_particles, kLargestGranuleMassScaled));
   if (c.run.spring_safety > kLargestMeasuredSpringSafety)
     out.push_back(fmt::format(
         "run.spring_safety = {} is beyond the largest measured in docs/convergence.md ({})",

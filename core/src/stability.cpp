@@ -156,9 +156,9 @@ StabilityLimits choose_time_step(const ContactParams& c, const SizeClasses& s,
     throw InputError(fmt::format(
         "run.dt = {:g} s is unstable: the damping limit dt * sum(gamma)/m < 2 gives dt < {:.3g} s, "
         "set by particles of radius {} with up to {} contacts (contact.damping = \"{}\", "
-        "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}; in a compression, "
-        "compress.mass_scaling = \"damping\" (the light spheres given the inertia that makes "
-        "their dashpots stable)",
+        "gamma_n = {:g}, gamma_t = {:g} N s/m{}). {}{}; for agglo-compress alone (the "
+        "packing keeps real masses), compress.mass_scaling = \"damping\" (the light spheres "
+        "given the inertia that makes their dashpots stable)",
         dt, out.dt_damping, micro(out.radius_damping), out.contacts_damping,
         law_name<DampingLaws>(c.damping_law), c.gamma_n, c.gamma_t,
         viscosity > 0.0
