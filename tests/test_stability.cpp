@@ -356,18 +356,28 @@ double scaled_energy(const Simulation& sim, double k_n) {
   return e;
 }
 
+// SPEC §2's cluster physics: 2 µm spheres, Table 1's gamma_n, frictionless, no tangential dashpot.
+ContactParams spec_cluster_contact() {
+  ContactParams c = table1();
+  c.friction = 0.0;
+  c.gamma_t = 0.0;
+  return c;
+}
+SizeClasses spec_cluster_sizes() {
+  SizeClasses s = sizes(5.0);
+  s.r_max = s.r_min;
+  s.wall_friction = 0.0;
+  s.tangential = false;
+  return s;
+}
+
 TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
   // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless), which diverges at twice
   // its damping limit with real masses (AtTwiceTheLimitTheClusterDiverges): with the masses of
   // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the real masses' spring
   // limit is 6.4x).
-  ContactParams c = table1();
-  c.friction = 0.0;
-  c.gamma_t = 0.0;
-  SizeClasses s = sizes(5.0);
-  s.r_max = s.r_min;
-  s.wall_friction = 0.0;
-  s.tangential = false;
+  const ContactParams c = spec_cluster_contact();
+  const SizeClasses s = spec_cluster_sizes();
   StabilityLimits l = stability_limits(c, s);
   ASSERT_GT(l.dt_spring, 6.0 * l.dt_damping);
   for (const double factor : {2.0, 4.0, 6.0}) {
@@ -411,13 +421,8 @@ TEST(StabilityCriterion, MassScaledLightSpheresBesideRealMassHeavyOnesStayBounde
   // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless, 12 contacts each) with every
   // other sphere eight times as dense, at 4x the damping limit of the light ones: the light ones
   // are scaled (5x), the heavy ones keep their real mass (4 / (0.8 x 8) < 1), side by side.
-  ContactParams c = table1();
-  c.friction = 0.0;
-  c.gamma_t = 0.0;
-  SizeClasses s = sizes(5.0);
-  s.r_max = s.r_min;
-  s.wall_friction = 0.0;
-  s.tangential = false;
+  const ContactParams c = spec_cluster_contact();
+  const SizeClasses s = spec_cluster_sizes();
   StabilityLimits l = stability_limits(c, s);
   const double dt = 4.0 * l.dt_damping;
   const auto cluster = [] {
