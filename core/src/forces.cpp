@@ -219,8 +219,16 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     decay[k] = Law::decay_argument(h, vb, shape_a[q], shape_b[q]);
   }
   if constexpr (Law::scalar_decay) {
-    for (std::size_t k = 0; k < count; ++k)
-      if (holds[k]) decay[k] = Law::decay(decay[k]);
+    // The stretched bridges listed first, without a branch (a bridge is stretched or pressed as
+    // a coin falls), then the decay of each: no mispredicted branch around each call.
+    alignas(64) std::int32_t stretched[kChunkPairs];
+    std::size_t listed = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      stretched[listed] = static_cast<std::int32_t>(k);
+      listed += holds[k] != 0;
+    }
+    for (std::size_t s = 0; s < listed; ++s)
+      decay[stretched[s]] = Law::decay(decay[stretched[s]]);
   } else {
     for (std::size_t k = 0; k < count; ++k)
       decay[k] = Law::decay(decay[k]);
@@ -328,6 +336,11 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
       });
 }
 
+namespace {
+// The sign of a pair's force on its first (side 0) and second (side 1) particle.
+constexpr double kSideSign[2] = {-1.0, 1.0};
+}  // namespace
+
 void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {
   const std::size_t n = p.size();
   const int* __restrict start = pairs.gather_start.data();
@@ -344,8 +357,9 @@ void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForce
     double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0;
     for (int e = start[i]; e < start[i + 1]; ++e) {
       const int q = pair[e];
-      // The pair's force acts on its second particle; its first particle takes the opposite.
-      const double sign = side[e] ? 1.0 : -1.0;
+      // The pair's force acts on its second particle; its first particle takes the opposite. A
+      // load, not a branch: the sides of a particle's pairs follow no pattern a predictor learns.
+      const double sign = kSideSign[side[e]];
       sfx += sign * fx[q];
       sfy += sign * fy[q];
       sfz += sign * fz[q];

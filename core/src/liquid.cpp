@@ -60,25 +60,26 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const bool everything = !(width < INFINITY) || widening >= 6;
     const double lo = everything ? -INFINITY : centre - width;
     const double hi = everything ? INFINITY : centre + width;
-    // A branch-free pass that only counts (it vectorises: a third of the gaps on each side of a
-    // test would make every branch a coin toss), then one that collects the few pairs of the
-    // window, whose branch is nearly always not taken. Integer counts: the same for any thread
-    // count.
-    std::size_t below = 0, above = 0;
-#pragma omp parallel for schedule(static) reduction(+ : below, above)
+    // One branch-free pass counts the pairs on each side and collects the few of the window: a
+    // third of the gaps on each side of a test would make every branch a coin toss. Each pair's
+    // index is written at the window's end, which moves on only for a pair inside it. Every
+    // pair is below, inside or above (lo <= hi; a NaN gap is inside).
+    std::size_t below = 0, inside = 0;
+    window.resize(m);
+    int* __restrict collected = window.data();
     for (std::size_t q = 0; q < m; ++q) {
-      below += gap[q] < lo;
-      above += gap[q] > hi;
+      const bool under = gap[q]<lo, over = gap[q]> hi;
+      below += under;
+      collected[inside] = static_cast<int>(q);
+      inside += !under & !over;
     }
-    window.clear();
-    for (std::size_t q = 0; q < m; ++q)
-      if (!(gap[q] < lo) && !(gap[q] > hi)) window.push_back(static_cast<int>(q));
+    window.resize(inside);
+    const std::size_t above = m - below - inside;
     std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
     // for all the pairs below it and fails for the first above it. The rule holds the more
     // easily the smaller the gap, so the window's edges decide both: below every gap is < lo,
     // above every gap is > hi. When an edge cannot decide, the window widens.
-    const std::size_t inside = window.size();
     const bool too_high = below > 0 && !holds(below, lo);
     const bool too_low = above > 0 && holds(below + inside + 1, hi);
     if (too_high || too_low) {
