@@ -39,6 +39,22 @@ std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double conta
   return lo;
 }
 
+// The pairs below and above the window [lo, hi] (lo <= hi); the rest, a NaN gap among them, are
+// in it. A branch-free pass of its own, so that it vectorises: a branch on gap < lo would be
+// mispredicted at every tenth pair or so (most listed pairs are bonds, below the window).
+struct WindowCounts {
+  std::size_t below = 0, above = 0;
+};
+__attribute__((target_clones("avx2", "default"))) WindowCounts count_window(
+    const double* __restrict gap, std::size_t m, double lo, double hi) {
+  std::int64_t below = 0, above = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    below += gap[q] < lo;
+    above += gap[q] > hi;
+  }
+  return {static_cast<std::size_t>(below), static_cast<std::size_t>(above)};
+}
+
 // (gap, pair index) order: the uniform rule's order of the pairs.
 bool before(const double* gap, int a, int b) {
   return gap[a] < gap[b] || (gap[a] == gap[b] && a < b);
@@ -60,21 +76,17 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const bool everything = !(width < INFINITY) || widening >= 6;
     const double lo = everything ? -INFINITY : centre - width;
     const double hi = everything ? INFINITY : centre + width;
-    // One branch-free pass counts the pairs on each side and collects the few of the window: a
-    // third of the gaps on each side of a test would make every branch a coin toss. Each pair's
-    // index is written at the window's end, which moves on only for a pair inside it. Every
-    // pair is below, inside or above (lo <= hi; a NaN gap is inside).
-    std::size_t below = 0, inside = 0;
-    window.resize(m);
-    int* __restrict collected = window.data();
+    const WindowCounts counts = count_window(gap, m, lo, hi);
+    const std::size_t below = counts.below, above = counts.above;
+    // The window is a narrow band of gaps (2 % of the rupture distance): the branch that
+    // collects its pairs is nearly always not taken. The two tests are added, not chained, so
+    // that the one branch is the rare one (most gaps are below the window).
+    window.clear();
     for (std::size_t q = 0; q < m; ++q) {
-      const bool under = gap[q]<lo, over = gap[q]> hi;
-      below += under;
-      collected[inside] = static_cast<int>(q);
-      inside += !under & !over;
+      const int sides_passed = static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi));
+      if (sides_passed == 2) window.push_back(static_cast<int>(q));
     }
-    window.resize(inside);
-    const std::size_t above = m - below - inside;
+    const std::size_t inside = window.size();
     std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
     // for all the pairs below it and fails for the first above it. The rule holds the more
