@@ -103,7 +103,8 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
 }
 
 // "dry", or wet under the bridge law of this name; with "+viscosity": and the bridges'
-// lubrication; with "+hertz", "+mindlin": under those contact laws (laws/contact_laws.hpp).
+// lubrication; with "+hertz", "+mindlin": under those contact laws (laws/contact_laws.hpp); with
+// "+theta0": a contact angle of 0 instead of 0.2.
 class PairKernel : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
@@ -118,7 +119,8 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   c.friction = 0.4;
   c.damping_law = law_index<DampingLaws>("capped");
   c.laws.set(kDampingRatio, 0.7);
-  c.contact_angle = 0.2;
+  // The paper's theta = 0 with "+theta0" (the kernel skips the division by 1 + theta/2 there).
+  c.contact_angle = with("theta0") ? 0.0 : 0.2;
   if (wet) c.bridge_law = bridge_law_index(law);
   if (with("viscosity")) c.laws.set(kBridgeViscosity, 1e-3);
   if (with("hertz")) c.normal_law = law_index<NormalLaws>("hertz");
@@ -226,13 +228,14 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   }
 }
 
-// Dry, every listed bridge law, the paper's law with the bridges' viscosity, and each contact
-// law beside the paper's springs, dry and wet.
+// Dry, every listed bridge law, the paper's law with the bridges' viscosity and at theta = 0, and
+// each contact law beside the paper's springs, dry and wet.
 std::vector<std::string> kernel_cases() {
   std::vector<std::string> cases{"dry"};
   for (const std::string& law : bridge_law_names())
     cases.push_back(law);
   cases.push_back("richefeu+viscosity");
+  cases.push_back("richefeu+theta0");
   for (const char* laws : {"+hertz", "+mindlin", "+hertz+mindlin"}) {
     cases.push_back(std::string("dry") + laws);
     cases.push_back(std::string("richefeu") + laws);

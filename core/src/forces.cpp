@@ -203,21 +203,28 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     const double* __restrict ny, const double* __restrict nz, double* __restrict fx,
     double* __restrict fy, double* __restrict fz, double* __restrict normal,
     double* __restrict capillary, double contact_angle) {
-  bool any_bond = false;
+  std::int64_t bonds = 0;  // an integer count, so that the test vectorises
   for (std::size_t k = 0; k < count; ++k)
-    any_bond |= bond_volume[begin + k] > 0.0;
-  if (!any_bond) return;                           // dry, or no liquid here
+    bonds += bond_volume[begin + k] > 0.0;
+  if (bonds == 0) return;                          // dry, or no liquid here
   alignas(64) double decay[kChunkPairs];           // the law's decay argument, then its decay
   alignas(64) std::int64_t holds[kChunkPairs];     // a stretched bridge within its rupture distance
   const double shape = 1.0 + 0.5 * contact_angle;  // within_rupture_distance()'s divisor
-  for (std::size_t k = 0; k < count; ++k) {
-    const std::size_t q = begin + k;
-    const double vb = bond_volume[q], h = gap[q];
-    const double g = h / shape;
-    // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
-    holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
-    decay[k] = Law::decay_argument(h, vb, shape_a[q], shape_b[q]);
-  }
+  const auto stretched_bridges = [&]<bool kUnitShape>() {
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t q = begin + k;
+      const double vb = bond_volume[q], h = gap[q];
+      // At theta = 0 (the paper's) h / 1 is h to the bit: no division.
+      const double g = kUnitShape ? h : h / shape;
+      // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
+      holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
+      decay[k] = Law::decay_argument(h, vb, shape_a[q], shape_b[q]);
+    }
+  };
+  if (shape == 1.0)
+    stretched_bridges.template operator()<true>();
+  else
+    stretched_bridges.template operator()<false>();
   if constexpr (Law::scalar_decay) {
     // The stretched bridges listed first, without a branch (a bridge is stretched or pressed as
     // a coin falls), then the decay of each: no mispredicted branch around each call.
