@@ -226,6 +226,37 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
       EXPECT_GT(lubricated, bonded / 2) << "bonds with a lubrication force";
     }
   }
+  if (!wet) return;
+
+  // A second step on the same coefficients, every other pair of one chunk (pairs 256..383) with
+  // another volume (bonds formed, broken, handed out anew) and the rest as they were: the kernel
+  // keeps each bond's scale while its V_b stays and works it out again where it changed; the
+  // forces are the laws' either way.
+  PairState again = before;
+  std::size_t changed_stretched = 0;
+  for (std::size_t q = 2 * 128; q < 3 * 128; q += 2) {
+    const double v = before.bond_volume[q];
+    again.bond_volume[q] = v == 0.0 ? 3e-20 : (q % 3 == 0 ? 0.0 : 2.0 * v);
+  }
+  const PairState before_again = again;
+  PairForces out2;
+  out2.resize(pairs.size());
+  compute_pair_forces(p, pairs, coefficients, again, c, dt, out2);
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const Reference r = reference(p, pairs.first[q], pairs.second[q], c,
+                                  {before.spring_x[q], before.spring_y[q], before.spring_z[q]},
+                                  before_again.bond_volume[q], dt);
+    SCOPED_TRACE(::testing::Message() << "second step, pair " << q);
+    changed_stretched +=
+        before_again.bond_volume[q] != before.bond_volume[q] && r.gap >= 0.0 && r.capillary < 0.0;
+    EXPECT_EQ(out2.capillary[q], r.capillary);
+    EXPECT_EQ(out2.normal[q], r.normal);
+    EXPECT_EQ(out2.fx[q], r.force.x);
+    EXPECT_EQ(out2.fy[q], r.force.y);
+    EXPECT_EQ(out2.fz[q], r.force.z);
+    if (::testing::Test::HasFailure()) break;
+  }
+  EXPECT_GT(changed_stretched, 10u) << "stretched bridges whose volume changed";
 }
 
 // Dry, every listed bridge law, the paper's law with the bridges' viscosity and at theta = 0, and

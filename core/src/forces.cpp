@@ -199,14 +199,27 @@ template <class Law>
 AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     std::size_t begin, std::size_t count, const double* __restrict bond_volume,
     const double* __restrict bridge_force, const double* __restrict shape_a,
-    const double* __restrict shape_b, const double* __restrict gap, const double* __restrict nx,
+    const double* __restrict shape_b, double* __restrict bond_scale,
+    double* __restrict bond_scale_volume, const double* __restrict gap, const double* __restrict nx,
     const double* __restrict ny, const double* __restrict nz, double* __restrict fx,
     double* __restrict fy, double* __restrict fz, double* __restrict normal,
     double* __restrict capillary, double contact_angle) {
   std::int64_t bonds = 0;  // an integer count, so that the test vectorises
   for (std::size_t k = 0; k < count; ++k)
     bonds += bond_volume[begin + k] > 0.0;
-  if (bonds == 0) return;                          // dry, or no liquid here
+  if (bonds == 0) return;  // dry, or no liquid here
+  // Each bond's scale again where its V_b is not the one it was worked out for (a new list, a
+  // bond formed or broken, the liquid handed out anew): the whole chunk then, as a vector pass.
+  std::int64_t stale = 0;
+  for (std::size_t k = 0; k < count; ++k)
+    stale += !(bond_scale_volume[begin + k] == bond_volume[begin + k]);
+  if (stale != 0) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t q = begin + k;
+      bond_scale[q] = Law::bond_scale(bond_volume[q], shape_a[q], shape_b[q]);
+      bond_scale_volume[q] = bond_volume[q];
+    }
+  }
   alignas(64) double decay[kChunkPairs];           // the law's decay argument, then its decay
   alignas(64) std::int64_t holds[kChunkPairs];     // a stretched bridge within its rupture distance
   const double shape = 1.0 + 0.5 * contact_angle;  // within_rupture_distance()'s divisor
@@ -218,7 +231,7 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
       const double g = kUnitShape ? h : h / shape;
       // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
       holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
-      decay[k] = Law::decay_argument(h, vb, shape_a[q], shape_b[q]);
+      decay[k] = Law::decay_argument(h, bond_scale[q]);
     }
   };
   if (shape == 1.0)
@@ -310,6 +323,7 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
       out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
     capillary_forces_of_chunk<Law>(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
                                    coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(),
+                                   coeff.bond_scale.data(), coeff.bond_scale_volume.data(),
                                    out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
                                    out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
                                    out.capillary.data(), c.contact_angle);

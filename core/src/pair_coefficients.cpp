@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
@@ -17,6 +18,8 @@ void PairCoefficients::update(const ParticleStore& p, const PairList& pairs,
   if (list_build_ == pairs.builds() && gamma_n.size() == np) return;
   for (auto* v : {&gamma_n, &gamma_t, &bridge_force, &bridge_shape_a, &bridge_shape_b})
     v->resize(np);
+  bond_scale.resize(np);
+  bond_scale_volume.assign(np, std::numeric_limits<double>::quiet_NaN());
   const int* __restrict first = pairs.first.data();
   const int* __restrict second = pairs.second.data();
   with_bridge_law(c.bridge_law, [&]<class Law>(Law) {

@@ -23,6 +23,11 @@ struct PairCoefficients {
   // The bridges' lubrication (laws/bridge_viscosity.hpp): 6 pi eta R*^2 (N s) and h_min (m); empty
   // when the viscosity is 0.
   AlignedVector<double> lubrication, lubrication_gap;
+  // The kernel's cache of each bond's Law::bond_scale() and the V_b it was worked out for (NaN:
+  // none yet): a square root and a division a bond and step otherwise, for a V_b that changes
+  // only when the liquid rule hands out other volumes. Reset by every update that works the
+  // constants out; written by the kernel, each pair by the thread that takes it.
+  mutable AlignedVector<double> bond_scale, bond_scale_volume;
 
   // Works the constants out for every pair of `pairs`, unless they already belong to its
   // current build.

@@ -3,9 +3,11 @@
 // paper's"). A law is a struct with
 //   name                          its value of the key capillary.law;
 //   constants(params, r_i, r_j)   the pair's BridgeConstants, worked out once a pair-list build;
-//   decay_argument(h, V_b, a, b)  for a stretched bridge (0 <= h <= h_max), a number the law
-//                                 turns into the force by decay(); a and b are the constants'
-//                                 shape_a and shape_b; vectorisable (no call, no branch);
+//   bond_scale(V_b, a, b)         the part of the decay that depends on the bond alone (a and b
+//                                 are the constants' shape_a and shape_b): the kernel keeps it
+//                                 per bond while V_b stays; vectorisable (no call, no branch);
+//   decay_argument(h, scale)      for a stretched bridge (0 <= h <= h_max), a number the law
+//                                 turns into the force by decay(); vectorisable;
 //   decay(x)                      f_c(h) / f_c(contact), in (0, 1];
 //   scalar_decay                  true when decay() does not vectorise (std::exp): the kernel
 //                                 then calls it only for the bridges that hold;
@@ -33,7 +35,8 @@ template <class Law>
 double bridge_force(const BridgeConstants& b, double h, double bond_volume, double contact_angle) {
   if (h < 0.0) return b.contact_force;
   if (!within_rupture_distance(h, bond_volume, contact_angle)) return 0.0;
-  return b.contact_force * Law::decay(Law::decay_argument(h, bond_volume, b.shape_a, b.shape_b));
+  const double scale = Law::bond_scale(bond_volume, b.shape_a, b.shape_b);
+  return b.contact_force * Law::decay(Law::decay_argument(h, scale));
 }
 
 }  // namespace agglo

@@ -36,11 +36,11 @@ struct RichefeuBridge {
     return {-c.kappa * std::sqrt(r_i * r_j), c.laws[kLambdaPrefactor] / std::sqrt(size_ratio),
             2.0 * r_i * r_j / (r_i + r_j)};
   }
-  // -h / lambda.
-  static double decay_argument(double h, double bond_volume, double decay_prefactor,
-                               double harmonic_radius) {
-    return -h / decay_length(decay_prefactor, harmonic_radius, bond_volume);
+  // lambda, and -h / lambda.
+  static double bond_scale(double bond_volume, double decay_prefactor, double harmonic_radius) {
+    return decay_length(decay_prefactor, harmonic_radius, bond_volume);
   }
+  static double decay_argument(double h, double decay_length) { return -h / decay_length; }
   static double decay(double x) { return std::exp(x); }
   static constexpr bool scalar_decay = true;  // no vector exp gives std::exp's bits
   static double force_per_radius(const ContactParams& c) { return c.kappa; }

@@ -26,9 +26,10 @@ struct WillettBridge {
         harmonic_radius, 0.0};
   }
   // S = h sqrt(R_h / V_b), the gap in units of the bridge's own length.
-  static double decay_argument(double h, double bond_volume, double harmonic_radius, double) {
-    return h * std::sqrt(harmonic_radius / bond_volume);
+  static double bond_scale(double bond_volume, double harmonic_radius, double) {
+    return std::sqrt(harmonic_radius / bond_volume);
   }
+  static double decay_argument(double h, double inverse_length) { return h * inverse_length; }
   static double decay(double s) { return 1.0 / (1.0 + 1.05 * s + 2.5 * s * s); }
   static constexpr bool scalar_decay = false;
   static double force_per_radius(const ContactParams& c) {
