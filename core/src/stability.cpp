@@ -48,10 +48,6 @@ std::string micro(double metres) {
   return fmt::format("{:.3g} µm", metres * 1e6);
 }
 
-}  // namespace
-
-namespace {
-
 // The damping limit of a sphere of radius r (its own mass m), the worst neighbour among
 // `partners` (kWall for a wall), with the pair classes the damping law caps collected when
 // `capped` is given.
