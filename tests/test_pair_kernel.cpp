@@ -257,6 +257,33 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_GT(changed_stretched, 10u) << "stretched bridges whose volume changed";
+
+  // A third: every listed pair a bond of one volume, as the uniform rule hands out, then the list
+  // built again with a shorter reach and the same volume on every pair. Other pairs now stand at
+  // the same indices with the same V_b: scales kept from the old list would be wrong.
+  constexpr double kUniformVolume = 1e-19;
+  PairState uniform;
+  uniform.reset(pairs.size());
+  std::fill(uniform.bond_volume.begin(), uniform.bond_volume.end(), kUniformVolume);
+  compute_pair_forces(p, pairs, coefficients, uniform, c, dt, out2);
+  const std::size_t wide = pairs.size();
+  pairs.build(p, 0.1e-6, 0.05 * p.min_radius());
+  ASSERT_LT(pairs.size(), wide);
+  coefficients.update(p, pairs, c);
+  uniform.reset(pairs.size());
+  std::fill(uniform.bond_volume.begin(), uniform.bond_volume.end(), kUniformVolume);
+  out2.resize(pairs.size());
+  compute_pair_forces(p, pairs, coefficients, uniform, c, dt, out2);
+  std::size_t stretched_after_rebuild = 0;
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const Reference r = reference(p, pairs.first[q], pairs.second[q], c, {}, kUniformVolume, dt);
+    SCOPED_TRACE(::testing::Message() << "after the rebuild, pair " << q);
+    stretched_after_rebuild += r.gap >= 0.0 && r.capillary < 0.0;
+    EXPECT_EQ(out2.capillary[q], r.capillary);
+    EXPECT_EQ(out2.fx[q], r.force.x);
+    if (::testing::Test::HasFailure()) break;
+  }
+  EXPECT_GT(stretched_after_rebuild, 10u);
 }
 
 // Dry, every listed bridge law, the paper's law with the bridges' viscosity and at theta = 0, and

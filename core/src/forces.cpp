@@ -1,6 +1,7 @@
 #include "agglo/forces.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "agglo/contact_law.hpp"
 #include "agglo/laws/bridge_laws.hpp"
@@ -209,7 +210,8 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     bonds += bond_volume[begin + k] > 0.0;
   if (bonds == 0) return;  // dry, or no liquid here
   // Each bond's scale again where its V_b is not the one it was worked out for (a new list, a
-  // bond formed or broken, the liquid handed out anew): the whole chunk then, as a vector pass.
+  // bond formed or broken, the liquid handed out anew: under the uniform rule a change of N
+  // changes every bond): the whole chunk then, as a vector pass.
   std::int64_t stale = 0;
   for (std::size_t k = 0; k < count; ++k)
     stale += !(bond_scale_volume[begin + k] == bond_volume[begin + k]);
@@ -343,6 +345,9 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
                          double spring_dt, PairForces& out) {
   const std::size_t np = pairs.size();
   const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
+  if (coeff.bond_scale.size() != np || coeff.bond_scale_volume.size() != np)
+    throw std::logic_error(
+        "compute_pair_forces: PairCoefficients::update() not called for the list");
   // The laws chosen once, outside the loop; each thread of the team chooses the same.
   with_contact_laws(
       c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
