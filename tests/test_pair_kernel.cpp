@@ -102,6 +102,26 @@ Reference reference(const ParticleStore& p, int i, int j, const ContactParams& c
   return r;
 }
 
+// Every force output of pair q against the reference, to the bit; zeros keep their sign too (a -0
+// would change sums downstream).
+void expect_outputs_equal(const PairForces& out, std::size_t q, const Reference& r) {
+  EXPECT_EQ(out.gap[q], r.gap);
+  EXPECT_EQ(out.nx[q], r.n.x);
+  EXPECT_EQ(out.ny[q], r.n.y);
+  EXPECT_EQ(out.nz[q], r.n.z);
+  EXPECT_EQ(out.fx[q], r.force.x);
+  EXPECT_EQ(out.fy[q], r.force.y);
+  EXPECT_EQ(out.fz[q], r.force.z);
+  EXPECT_EQ(out.tx[q], r.torque_lever.x);
+  EXPECT_EQ(out.ty[q], r.torque_lever.y);
+  EXPECT_EQ(out.tz[q], r.torque_lever.z);
+  EXPECT_EQ(out.normal[q], r.normal);
+  EXPECT_EQ(out.capillary[q], r.capillary);
+  EXPECT_EQ(out.sliding[q] != 0, r.sliding);
+  EXPECT_EQ(std::signbit(out.fx[q]), std::signbit(r.force.x));
+  EXPECT_EQ(std::signbit(out.normal[q]), std::signbit(r.normal));
+}
+
 // "dry", or wet under the bridge law of this name; with "+viscosity": and the bridges'
 // lubrication; with "+hertz", "+mindlin": under those contact laws (laws/contact_laws.hpp); with
 // "+theta0": a contact angle of 0 instead of 0.2.
@@ -185,25 +205,10 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     lubricated += bond && c.laws[kBridgeViscosity] > 0.0 && r.lubrication != 0.0;
     sliding += r.sliding;
     SCOPED_TRACE(::testing::Message() << "pair " << q << (contact ? " in contact" : " apart"));
-    EXPECT_EQ(out.gap[q], r.gap);
-    EXPECT_EQ(out.nx[q], r.n.x);
-    EXPECT_EQ(out.ny[q], r.n.y);
-    EXPECT_EQ(out.nz[q], r.n.z);
-    EXPECT_EQ(out.fx[q], r.force.x);
-    EXPECT_EQ(out.fy[q], r.force.y);
-    EXPECT_EQ(out.fz[q], r.force.z);
-    EXPECT_EQ(out.tx[q], r.torque_lever.x);
-    EXPECT_EQ(out.ty[q], r.torque_lever.y);
-    EXPECT_EQ(out.tz[q], r.torque_lever.z);
-    EXPECT_EQ(out.normal[q], r.normal);
-    EXPECT_EQ(out.capillary[q], r.capillary);
-    EXPECT_EQ(out.sliding[q] != 0, r.sliding);
+    expect_outputs_equal(out, q, r);
     EXPECT_EQ(state.spring_x[q], r.spring.x);
     EXPECT_EQ(state.spring_y[q], r.spring.y);
     EXPECT_EQ(state.spring_z[q], r.spring.z);
-    // Zeros keep their sign too (a -0 would change sums downstream).
-    EXPECT_EQ(std::signbit(out.fx[q]), std::signbit(r.force.x));
-    EXPECT_EQ(std::signbit(out.normal[q]), std::signbit(r.normal));
     if (::testing::Test::HasFailure()) break;
   }
   std::cout << touching << " of " << pairs.size() << " pairs touch, " << sliding << " slide, "
@@ -249,11 +254,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     SCOPED_TRACE(::testing::Message() << "second step, pair " << q);
     changed_stretched +=
         before_again.bond_volume[q] != before.bond_volume[q] && r.gap >= 0.0 && r.capillary < 0.0;
-    EXPECT_EQ(out2.capillary[q], r.capillary);
-    EXPECT_EQ(out2.normal[q], r.normal);
-    EXPECT_EQ(out2.fx[q], r.force.x);
-    EXPECT_EQ(out2.fy[q], r.force.y);
-    EXPECT_EQ(out2.fz[q], r.force.z);
+    expect_outputs_equal(out2, q, r);
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_GT(changed_stretched, 10u) << "stretched bridges whose volume changed";
@@ -279,8 +280,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     const Reference r = reference(p, pairs.first[q], pairs.second[q], c, {}, kUniformVolume, dt);
     SCOPED_TRACE(::testing::Message() << "after the rebuild, pair " << q);
     stretched_after_rebuild += r.gap >= 0.0 && r.capillary < 0.0;
-    EXPECT_EQ(out2.capillary[q], r.capillary);
-    EXPECT_EQ(out2.fx[q], r.force.x);
+    expect_outputs_equal(out2, q, r);
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_GT(stretched_after_rebuild, 10u);
