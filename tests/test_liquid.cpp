@@ -52,13 +52,15 @@ TEST(UniformFixedPoint, MatchesBruteForceOnRandomGaps) {
 
 // The windowed selection of the uniform rule (only the gaps near a guessed threshold are sorted)
 // against a full sort of (gap, index): the same count and the same last pair, whatever the window:
-// right, too low, too high, too narrow, empty, infinite; with many ties among the gaps.
+// right, too low, too high, too narrow, empty, infinite; with many ties among the gaps; on lists
+// shorter than one of the selection's blocks of 4096 pairs and (one in thirty) of two or three.
 TEST(UniformFixedPoint, WindowedSelectionEqualsAFullSortForAnyWindow) {
   std::mt19937_64 rng(9);
   const double total = 1e-15;
   std::vector<int> scratch;
   for (int trial = 0; trial < 300; ++trial) {
-    const int m = static_cast<int>(rng() % 400);
+    const int m =
+        trial % 30 == 29 ? 8000 + static_cast<int>(rng() % 4000) : static_cast<int>(rng() % 400);
     std::uniform_real_distribution<double> gap(-2e-7, 4e-6);
     AlignedVector<double> gaps(m);
     for (double& g : gaps)

@@ -55,6 +55,44 @@ __attribute__((target_clones("avx2", "default"))) WindowCounts count_window(
   return {static_cast<std::size_t>(below), static_cast<std::size_t>(above)};
 }
 
+// The pairs of [begin, end) in the window [lo, hi] (neither below nor above it), in index order,
+// written from `out` on. The window is a narrow band of gaps (2 % of the rupture distance): the
+// branch that collects a pair is nearly always not taken. The two tests are added, not chained,
+// so that the one branch is the rare one (most gaps are below the window).
+void collect_window(const double* gap, std::size_t begin, std::size_t end, double lo, double hi,
+                    int* out) {
+  for (std::size_t q = begin; q < end; ++q) {
+    const int sides_passed = static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi));
+    if (sides_passed == 2) *out++ = static_cast<int>(q);
+  }
+}
+
+// Pairs per block of the uniform rule's threaded passes: fixed, so that what each block does does
+// not depend on the thread count.
+constexpr std::size_t kUniformBlock = 4096;
+
+// The bonds formed and broken by handing out V_b anew.
+struct BondChanges {
+  std::int64_t formed = 0, broken = 0;
+};
+
+// The uniform rule's V_b for pairs [begin, end): `volume` on the first N pairs in (gap, index)
+// order, those up to (last_gap, last), and 0 on the rest. A function of its own, so that it has
+// an AVX2 clone (the OpenMP loop around it would be built for the baseline only).
+__attribute__((target_clones("avx2", "default"))) BondChanges hand_out_volume(
+    const double* __restrict gap, double* __restrict v, std::size_t begin, std::size_t end,
+    double last_gap, std::int64_t last, double volume) {
+  std::int64_t formed = 0, broken = 0;
+  for (std::size_t q = begin; q < end; ++q) {
+    const bool bonded =
+        (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<std::int64_t>(q) <= last));
+    formed += bonded & (v[q] == 0.0);
+    broken += !bonded & (v[q] > 0.0);
+    v[q] = bonded ? volume : 0.0;
+  }
+  return {formed, broken};
+}
+
 // (gap, pair index) order: the uniform rule's order of the pairs.
 bool before(const double* gap, int a, int b) {
   return gap[a] < gap[b] || (gap[a] == gap[b] && a < b);
@@ -76,17 +114,31 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     const bool everything = !(width < INFINITY) || widening >= 6;
     const double lo = everything ? -INFINITY : centre - width;
     const double hi = everything ? INFINITY : centre + width;
-    const WindowCounts counts = count_window(gap, m, lo, hi);
-    const std::size_t below = counts.below, above = counts.above;
-    // The window is a narrow band of gaps (2 % of the rupture distance): the branch that
-    // collects its pairs is nearly always not taken. The two tests are added, not chained, so
-    // that the one branch is the rare one (most gaps are below the window).
-    window.clear();
-    for (std::size_t q = 0; q < m; ++q) {
-      const int sides_passed = static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi));
-      if (sides_passed == 2) window.push_back(static_cast<int>(q));
+    // Counted, then collected, block by block on the team: each block's pairs in the window go
+    // after the earlier blocks' (the order does not matter, the window is sorted next).
+    const std::size_t blocks = (m + kUniformBlock - 1) / kUniformBlock;
+    std::vector<WindowCounts> counts(blocks);
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t begin = b * kUniformBlock, end = std::min(m, begin + kUniformBlock);
+      counts[b] = count_window(gap + begin, end - begin, lo, hi);
     }
-    const std::size_t inside = window.size();
+    std::vector<std::size_t> offset(blocks);
+    std::size_t below = 0, above = 0, inside = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t size = std::min(m, (b + 1) * kUniformBlock) - b * kUniformBlock;
+      offset[b] = inside;
+      // Below and above exclude each other (lo <= hi): the rest are in the window.
+      inside += size - counts[b].below - counts[b].above;
+      below += counts[b].below;
+      above += counts[b].above;
+    }
+    window.resize(inside);
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t begin = b * kUniformBlock, end = std::min(m, begin + kUniformBlock);
+      collect_window(gap, begin, end, lo, hi, window.data() + offset[b]);
+    }
     std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
     // for all the pairs below it and fails for the first above it. The rule holds the more
@@ -230,18 +282,18 @@ RangeRequest LiquidBonds::update_uniform(Simulation& sim) {
   const std::size_t m = v.size();
   const double last_gap = bonds > 0 ? gap[chosen.last] : -INFINITY;
   const int last = chosen.last;
-  std::uint64_t formed = 0, broken = 0;
+  std::int64_t formed = 0, broken = 0;
+  const std::size_t blocks = (m + kUniformBlock - 1) / kUniformBlock;
 #pragma omp parallel for schedule(static) reduction(+ : formed, broken)
-  for (std::size_t q = 0; q < m; ++q) {
-    // Within the first N pairs in (gap, index) order.
-    const bool bonded =
-        (gap[q] < last_gap) | ((gap[q] == last_gap) & (static_cast<int>(q) <= last));
-    formed += bonded & (v[q] == 0.0);
-    broken += !bonded & (v[q] > 0.0);
-    v[q] = bonded ? volume : 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::size_t begin = b * kUniformBlock, end = std::min(m, begin + kUniformBlock);
+    const BondChanges changes =
+        hand_out_volume(gap.data(), v.data(), begin, end, last_gap, last, volume);
+    formed += changes.formed;
+    broken += changes.broken;
   }
-  formed_ += formed;
-  broken_ += broken;
+  formed_ += static_cast<std::uint64_t>(formed);
+  broken_ += static_cast<std::uint64_t>(broken);
   if (bonds > 0) {
     window_centre_ = last_gap;
     window_width_ = 0.02 * rupture_distance(params_.contact_angle, volume);
