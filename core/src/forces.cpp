@@ -205,18 +205,18 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     const double* __restrict ny, const double* __restrict nz, double* __restrict fx,
     double* __restrict fy, double* __restrict fz, double* __restrict normal,
     double* __restrict capillary, double contact_angle) {
-  // The chunk's bonds, and its scales kept for a V_b other than the bond's: integer counts in one
-  // pass, so that the tests vectorise.
-  std::int64_t bonds = 0, stale = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    const double vb = bond_volume[begin + k];
-    bonds += vb > 0.0;
-    stale += !(bond_scale_volume[begin + k] == vb);
-  }
+  // Integer counts, so that the tests vectorise. The bonds first and alone: a dry chunk (every
+  // chunk of a dry run) then reads one array, not two, before it returns.
+  std::int64_t bonds = 0;
+  for (std::size_t k = 0; k < count; ++k)
+    bonds += bond_volume[begin + k] > 0.0;
   if (bonds == 0) return;  // dry, or no liquid here
   // Each bond's scale again where its V_b is not the one it was worked out for (a new list, a
   // bond formed or broken, the liquid handed out anew: under the uniform rule a change of N
   // changes every bond): the whole chunk then, as a vector pass.
+  std::int64_t stale = 0;
+  for (std::size_t k = 0; k < count; ++k)
+    stale += !(bond_scale_volume[begin + k] == bond_volume[begin + k]);
   if (stale != 0) {
     for (std::size_t k = 0; k < count; ++k) {
       const std::size_t q = begin + k;
