@@ -55,16 +55,22 @@ TEST(ConvergenceWarnings, EachNamesItsKey) {
   const auto w = warnings({"run.dt=1.2e-9"});
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("run.dt = 1.2e-09 s is 0.93 x the damping limit"), std::string::npos) << w[0];
-  // Mass scaling: silent where it was measured (2000 particles) and where it scales nothing (size
-  // ratio 1), named on the paper's 5000-particle granules at size ratio 5; a hand step beyond
-  // 0.8 x the damping limit draws no damping warning then (the scaled spheres keep 0.8 x theirs).
+  // Mass scaling: silent where it was measured (2000 and the paper's 5000 particles, with spring
+  // safety 0.2 too) and where it scales nothing (size ratio 1), named on larger granules at size
+  // ratio 5; a hand step beyond 0.8 x the damping limit draws no damping warning then (the scaled
+  // spheres keep 0.8 x theirs).
   EXPECT_TRUE(warnings({"compress.mass_scaling=damping", "particles.size_ratio=5",
                         "granule.particles=2000"})
                   .empty());
-  EXPECT_TRUE(warnings({"compress.mass_scaling=damping"}).empty());
-  const auto scaled = warnings({"compress.mass_scaling=damping", "particles.size_ratio=5"});
+  EXPECT_TRUE(warnings({"compress.mass_scaling=damping", "particles.size_ratio=5"}).empty());
+  EXPECT_TRUE(
+      warnings({"compress.mass_scaling=damping", "particles.size_ratio=5", "run.spring_safety=0.2"})
+          .empty());
+  EXPECT_TRUE(warnings({"compress.mass_scaling=damping", "granule.particles=20000"}).empty());
+  const auto scaled = warnings(
+      {"compress.mass_scaling=damping", "particles.size_ratio=5", "granule.particles=20000"});
   ASSERT_EQ(scaled.size(), 1u);
-  EXPECT_NE(scaled[0].find("compress.mass_scaling = \"damping\" on a granule of 5000 particles"),
+  EXPECT_NE(scaled[0].find("compress.mass_scaling = \"damping\" on a granule of 20000 particles"),
             std::string::npos)
       << scaled[0];
   EXPECT_TRUE(warnings({"compress.mass_scaling=damping", "particles.size_ratio=5",

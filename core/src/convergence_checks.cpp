@@ -49,9 +49,8 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
   if (limits.mass_scaling && limits.dt > kAutoDampingSafety * limits.dt_damping &&
       granule_particles > kLargestGranuleMassScaled)
     out.push_back(fmt::format(
-        "compress.mass_scaling = \"damping\" on a granule of {} particles: within the scatter on "
-        "granules of up to {} particles, but on the paper preset's 5000-particle granule at size "
-        "ratio 5 and I = 1e-3 it read sigma_p 13 % high (docs/convergence.md)",
+        "compress.mass_scaling = \"damping\" on a granule of {} particles: shown within the "
+        "scatter of sigma_p on granules of up to {} particles only (docs/convergence.md)",
         granule_particles, kLargestGranuleMassScaled));
   if (c.run.spring_safety > kLargestMeasuredSpringSafety)
     out.push_back(fmt::format(
