@@ -183,6 +183,34 @@ TEST(PeakDetection, MonotoneRiseAndPlateauHaveNoPeak) {
   EXPECT_FALSE(find_peak({}, {}).found);
 }
 
+TEST(PeakDetection, RowsWithAShrunkenWindowNeitherWinNorDecide) {
+  // A plateau at 1 with +-0.1 of row-to-row noise, its first and last rows at 1.4: smoothed with
+  // a window shrunk to the row itself, either end would be the maximum.
+  const int rows = 501;  // k = 5
+  std::vector<double> e, plateau, peaked;
+  for (int r = 0; r < rows; ++r) {
+    const double x = 0.3 * r / (rows - 1);
+    e.push_back(x);
+    plateau.push_back(1.0 + (r % 2 == 0 ? 0.1 : -0.1));
+    peaked.push_back(std::exp(-std::pow((x - 0.1) / 0.05, 2)));  // 1 at strain 0.1, ~0 at 0.3
+  }
+  plateau.front() = plateau.back() = 1.4;
+  const Peak flat = find_peak(e, plateau);
+  ASSERT_EQ(peak_half_window(rows), 5u);
+  EXPECT_GE(flat.index, 5u);
+  EXPECT_LT(flat.index, static_cast<std::size_t>(rows - 5));
+  // The whole windows next to the ends take 1.4 once among 11 rows: (10 + 1.4) / 11 at most.
+  EXPECT_LE(flat.value, (10.0 + 1.4) / 11.0 + 1e-12);
+  EXPECT_GT(flat.value, 1.0);
+  EXPECT_FALSE(flat.found) << "a plateau";
+  // A decline whose last raw row jumps back to 1.2: the last whole window decides, not that row.
+  peaked.back() = 1.2;
+  const Peak p = find_peak(e, peaked);
+  EXPECT_TRUE(p.found);
+  EXPECT_NEAR(p.strain, 0.1, 0.002);
+  EXPECT_NEAR(p.value, 1.0, 0.01);
+}
+
 TEST(PeakDetection, SmoothingIsACentredAverage) {
   const std::vector<double> v{0, 0, 9, 0, 0};
   const std::vector<double> s = smooth(v, 1);

@@ -25,14 +25,22 @@ std::vector<double> smooth(const std::vector<double>& v, std::size_t k) {
 Peak find_peak(const std::vector<double>& strain, const std::vector<double>& stress, double drop) {
   Peak peak;
   if (stress.empty() || strain.size() != stress.size()) return peak;
-  const std::size_t k = peak_half_window(stress.size());
+  const std::size_t n = stress.size();
+  const std::size_t k = peak_half_window(n);
   const std::vector<double> s = smooth(stress, k);
-  const auto top = std::max_element(s.begin(), s.end());
+  // The rows [lo, hi) whose window is whole. Within k of either end the window shrinks, down to
+  // the raw row at the last one: on a plateau those rows' larger noise would win the maximum (at
+  // 5000 particles a real-mass run's last row did so by 1-2 %). They are left out, as the
+  // study's shape test leaves them out; a curve shorter than a window keeps every row.
+  const bool whole = n > 2 * k;
+  const std::size_t lo = whole ? k : 0, hi = whole ? n - k : n;
+  const auto top = std::max_element(s.begin() + static_cast<std::ptrdiff_t>(lo),
+                                    s.begin() + static_cast<std::ptrdiff_t>(hi));
   peak.index = static_cast<std::size_t>(top - s.begin());
   peak.value = *top;
   peak.strain = strain[peak.index];
-  const bool interior = peak.index + k < s.size() && peak.index > 0;
-  const bool falls = peak.value > 0 && s.back() <= (1.0 - drop) * peak.value;
+  const bool interior = peak.index > lo && peak.index + 1 < hi;
+  const bool falls = peak.value > 0 && s[hi - 1] <= (1.0 - drop) * peak.value;
   peak.found = interior && falls;
   return peak;
 }

@@ -14,9 +14,11 @@ struct Peak {
 };
 
 // Window: the centred average over 2k+1 rows, k = max(2, rows / 100) (about 1 % of the strain
-// range on each side), shrinking at the ends. The maximum counts as a peak when it lies before
-// the last k rows and the smoothed curve ends at least `drop` (default 2 %) below it; a curve still
-// rising at the end, or a plateau, has no peak (found = false, index/value/strain of the maximum).
+// range on each side). The maximum is taken over the rows whose window is whole (not the first
+// and last k, where it would shrink to the raw rows; every row of a curve shorter than 2k+1). It
+// counts as a peak when it is not the first or last of those rows and the smoothed curve's last
+// whole row lies at least `drop` (default 2 %) below it; a curve still rising at the end, or a
+// plateau, has no peak (found = false, index/value/strain of the maximum).
 Peak find_peak(const std::vector<double>& strain, const std::vector<double>& stress,
                double drop = 0.02);
 
