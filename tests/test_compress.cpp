@@ -220,6 +220,20 @@ TEST(PeakDetection, SmoothingIsACentredAverage) {
   EXPECT_DOUBLE_EQ(s[4], 0.0);
 }
 
+TEST(PeakDetection, WholeWindowRowsLeaveOutKAtEachEnd) {
+  // 10 rows, k = 2: rows 2..7 have both neighbours on each side (smooth() above shrinks 0, 1, 8,
+  // 9).
+  const RowRange r = whole_window_rows(10, 2);
+  EXPECT_EQ(r.lo, 2u);
+  EXPECT_EQ(r.hi, 8u);
+  // Exactly one whole window (5 rows, k = 2): its centre alone.
+  EXPECT_EQ(whole_window_rows(5, 2).lo, 2u);
+  EXPECT_EQ(whole_window_rows(5, 2).hi, 3u);
+  // Shorter than a window: every row, so that a short curve still has a maximum.
+  EXPECT_EQ(whole_window_rows(4, 2).lo, 0u);
+  EXPECT_EQ(whole_window_rows(4, 2).hi, 4u);
+}
+
 // Under each bridge law, with the bridges' viscosity, and under Hertz and Mindlin: each travels in
 // the checkpoint (a resumed run under the paper's laws, or without viscosity, would part from the
 // run at once).

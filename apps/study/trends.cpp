@@ -71,8 +71,7 @@ Shape shape_of(const std::vector<double>& strain, const std::vector<double>& str
       peak_half_window(n),
       static_cast<std::size_t>(std::lround(spacing > 0 ? 0.5 * kSmoothStrain / spacing : 0.0)));
   const std::vector<double> s = smooth(stress, k);
-  // Rows within k of either end are averaged over a shrunken window: they are left out.
-  const std::size_t lo = std::min(k, n - 1), hi = n > 2 * k ? n - k : lo + 1;
+  const auto [lo, hi] = whole_window_rows(n, k);
   const std::size_t top =
       static_cast<std::size_t>(std::max_element(s.begin() + lo, s.begin() + hi) - s.begin());
   Shape shape;

@@ -22,18 +22,20 @@ std::vector<double> smooth(const std::vector<double>& v, std::size_t k) {
   return out;
 }
 
+RowRange whole_window_rows(std::size_t rows, std::size_t k) {
+  if (rows > 2 * k) return {k, rows - k};
+  return {0, rows};
+}
+
 Peak find_peak(const std::vector<double>& strain, const std::vector<double>& stress, double drop) {
   Peak peak;
   if (stress.empty() || strain.size() != stress.size()) return peak;
   const std::size_t n = stress.size();
   const std::size_t k = peak_half_window(n);
   const std::vector<double> s = smooth(stress, k);
-  // The rows [lo, hi) whose window is whole. Within k of either end the window shrinks, down to
-  // the raw row at the last one: on a plateau those rows' larger noise would win the maximum (at
-  // 5000 particles a real-mass run's last row did so by 1-2 %). They are left out, as the
-  // study's shape test leaves them out; a curve shorter than a window keeps every row.
-  const bool whole = n > 2 * k;
-  const std::size_t lo = whole ? k : 0, hi = whole ? n - k : n;
+  // Only rows with a whole window compete (at 5000 particles a real-mass run's raw last row
+  // won a plateau's maximum by 1-2 % before), as in the study's shape test.
+  const auto [lo, hi] = whole_window_rows(n, k);
   const auto top = std::max_element(s.begin() + static_cast<std::ptrdiff_t>(lo),
                                     s.begin() + static_cast<std::ptrdiff_t>(hi));
   peak.index = static_cast<std::size_t>(top - s.begin());

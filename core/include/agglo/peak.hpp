@@ -26,4 +26,12 @@ Peak find_peak(const std::vector<double>& strain, const std::vector<double>& str
 std::vector<double> smooth(const std::vector<double>& values, std::size_t half_window);
 std::size_t peak_half_window(std::size_t rows);
 
+// The rows [lo, hi) of a curve of `rows` rows whose centred window of 2k+1 rows is whole: the
+// first and last k are left out, where smooth() shrinks the window towards the raw row and a
+// plateau's noisier ends would win a maximum; a curve shorter than a window keeps every row.
+struct RowRange {
+  std::size_t lo = 0, hi = 0;
+};
+RowRange whole_window_rows(std::size_t rows, std::size_t half_window);
+
 }  // namespace agglo
