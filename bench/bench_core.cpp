@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "agglo/stepper.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "peak_memory.hpp"
 #include "scenes.hpp"
 

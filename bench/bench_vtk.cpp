@@ -12,9 +12,9 @@
 #include <filesystem>
 #include <string>
 
-#include "agglo/box.hpp"
+#include "agglo/engine/stepper.hpp"
+#include "agglo/experiments/box.hpp"
 #include "agglo/io/vtk_writer.hpp"
-#include "agglo/stepper.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

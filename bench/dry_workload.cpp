@@ -26,16 +26,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/cells.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/engine/cells.hpp"
+#include "agglo/engine/stability.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/random.hpp"
-#include "agglo/stability.hpp"
-#include "agglo/stepper.hpp"
 #include "cli.hpp"
 
 using namespace agglo;

@@ -13,12 +13,12 @@
 
 #include <fmt/format.h>
 
-#include "agglo/box.hpp"
-#include "agglo/cells.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/engine/cells.hpp"
+#include "agglo/engine/stepper.hpp"
+#include "agglo/experiments/box.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/random.hpp"
-#include "agglo/stepper.hpp"
 
 #ifndef AGGLO_BENCH_DATA_DIR
 #error "AGGLO_BENCH_DATA_DIR must name the folder of the benchmark packings"

@@ -9,5 +9,5 @@ target_link_libraries(agglo_core
 # The pair kernel's vector loop is long enough to run out of registers; GCC's pre-allocation
 # scheduling, told to mind register pressure, spills less (15 % faster here; the same bits).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(src/forces.cpp PROPERTIES COMPILE_OPTIONS "-fschedule-insns;-fsched-pressure")
+  set_source_files_properties(src/engine/forces.cpp PROPERTIES COMPILE_OPTIONS "-fschedule-insns;-fsched-pressure")
 endif()

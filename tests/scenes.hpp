@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <random>
 
-#include "agglo/lattice.hpp"
-#include "agglo/particles.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/stepper.hpp"
+#include "agglo/experiments/lattice.hpp"
 
 namespace agglo::test {
 

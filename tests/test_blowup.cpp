@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "agglo/stepper.hpp"
+#include "agglo/engine/stepper.hpp"
 
 namespace agglo {
 namespace {

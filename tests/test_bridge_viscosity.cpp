@@ -7,11 +7,11 @@
 #include <iostream>
 #include <numbers>
 
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/stability.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/particles.hpp"
-#include "agglo/stability.hpp"
-#include "agglo/stepper.hpp"
 
 namespace agglo {
 namespace {

@@ -9,9 +9,9 @@
 #include <fstream>
 #include <string>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/base/random.hpp"
 #include "agglo/io/lammps_data.hpp"
-#include "agglo/random.hpp"
 
 namespace agglo {
 namespace {

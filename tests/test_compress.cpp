@@ -16,15 +16,15 @@
 #include <utility>
 #include <vector>
 
-#include "agglo/compression.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/compression.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/peak.hpp"
+#include "agglo/measures/peak.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "agglo/config.hpp"
-#include "agglo/contact_params.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/engine/contact_params.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/damping_laws.hpp"
 #include "agglo/laws/elastic_material.hpp"
+#include "agglo/setup/config.hpp"
 #include "cli.hpp"
 
 namespace agglo {

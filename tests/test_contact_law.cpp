@@ -10,11 +10,11 @@
 #include <string_view>
 #include <vector>
 
-#include "agglo/contact_law.hpp"
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
+#include "agglo/engine/particles.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_law.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/particles.hpp"
 
 namespace agglo {
 namespace {

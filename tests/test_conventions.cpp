@@ -9,14 +9,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "agglo/compression.hpp"
-#include "agglo/config.hpp"
-#include "agglo/errors.hpp"
-#include "agglo/granule.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/engine/stepper.hpp"
+#include "agglo/experiments/compression.hpp"
+#include "agglo/experiments/granule.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/liquid.hpp"
-#include "agglo/measure.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/liquid/liquid.hpp"
+#include "agglo/measures/measure.hpp"
+#include "agglo/setup/config.hpp"
 
 namespace agglo {
 namespace {

@@ -2,9 +2,9 @@
 // and the paper preset raises none.
 #include <gtest/gtest.h>
 
-#include "agglo/config.hpp"
-#include "agglo/convergence_checks.hpp"
-#include "agglo/cost_estimate.hpp"
+#include "agglo/setup/config.hpp"
+#include "agglo/setup/convergence_checks.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 
 namespace agglo {
 namespace {

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <numbers>
 
-#include "agglo/cost_estimate.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 #include "app_runner.hpp"
 
 namespace agglo {

@@ -27,12 +27,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/compression.hpp"
+#include "agglo/experiments/compression.hpp"
+#include "agglo/experiments/lattice.hpp"
 #include "agglo/io/binary.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/io/pvd.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/lattice.hpp"
 #include "app_runner.hpp"
 #include "files.hpp"
 

@@ -4,9 +4,9 @@
 
 #include <cstring>
 
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/measure.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/measures/measure.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "agglo/config.hpp"
-#include "agglo/errors.hpp"
-#include "agglo/granule.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/experiments/granule.hpp"
+#include "agglo/experiments/packing.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/packing.hpp"
-#include "agglo/random.hpp"
+#include "agglo/setup/config.hpp"
 #include "app_runner.hpp"
 
 namespace agglo {

@@ -8,12 +8,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/stability.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/contact.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/particles.hpp"
-#include "agglo/stability.hpp"
-#include "agglo/stepper.hpp"
 
 namespace agglo {
 namespace {

@@ -6,16 +6,16 @@
 #include <set>
 #include <string>
 
-#include "agglo/compression.hpp"
-#include "agglo/config.hpp"
-#include "agglo/errors.hpp"
-#include "agglo/lattice.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/compression.hpp"
+#include "agglo/experiments/lattice.hpp"
 #include "agglo/laws/bridge_richefeu.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/damping_laws.hpp"
 #include "agglo/laws/elastic_material.hpp"
 #include "agglo/laws/normal_hertz.hpp"
 #include "agglo/laws/tangential_mindlin.hpp"
+#include "agglo/setup/config.hpp"
 
 namespace agglo {
 namespace {

@@ -8,12 +8,12 @@
 #include <numbers>
 #include <random>
 
-#include "agglo/contact_law.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact_law.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/liquid.hpp"
-#include "agglo/measure.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/liquid/liquid.hpp"
+#include "agglo/measures/measure.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

@@ -26,11 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/measure.hpp"
-#include "agglo/particles.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/measures/measure.hpp"
 
 namespace agglo {
 namespace {

@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "agglo/contacts.hpp"
-#include "agglo/neighbors.hpp"
-#include "agglo/particles.hpp"
+#include "agglo/engine/contacts.hpp"
+#include "agglo/engine/neighbors.hpp"
+#include "agglo/engine/particles.hpp"
 
 namespace agglo {
 namespace {

@@ -14,12 +14,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/errors.hpp"
-#include "agglo/geometry.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/experiments/overlap.hpp"
+#include "agglo/experiments/packing.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/overlap.hpp"
-#include "agglo/packing.hpp"
-#include "agglo/random.hpp"
+#include "agglo/measures/geometry.hpp"
 #include "app_runner.hpp"
 #include "test_scale.hpp"
 

@@ -11,15 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "agglo/contact_law.hpp"
-#include "agglo/forces.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/engine/forces.hpp"
+#include "agglo/engine/pair_coefficients.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_law.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/pair_coefficients.hpp"
-#include "agglo/random.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

@@ -6,9 +6,9 @@
 
 #include <cmath>
 
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/particles.hpp"
-#include "agglo/stepper.hpp"
 
 namespace agglo {
 namespace {

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/engine/stability.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/measure.hpp"
-#include "agglo/stability.hpp"
-#include "agglo/stepper.hpp"
+#include "agglo/measures/measure.hpp"
 #include "scenes.hpp"
 
 namespace agglo {

@@ -8,7 +8,7 @@
 #include <map>
 #include <vector>
 
-#include "agglo/config.hpp"
+#include "agglo/setup/config.hpp"
 #include "grid.hpp"
 #include "tables.hpp"
 #include "trends.hpp"

@@ -28,12 +28,12 @@
 #include <vtkStringArray.h>
 #include <vtkXMLPolyDataReader.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/engine/stepper.hpp"
 #include "agglo/io/pvd.hpp"
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/laws/bridge_richefeu.hpp"
 #include "agglo/laws/damping_laws.hpp"
-#include "agglo/stepper.hpp"
 #include "app_runner.hpp"
 #include "scenes.hpp"
 

@@ -9,10 +9,10 @@
 #include <cmath>
 #include <vector>
 
-#include "agglo/compression.hpp"
-#include "agglo/granule.hpp"
-#include "agglo/packing.hpp"
-#include "agglo/peak.hpp"
+#include "agglo/experiments/compression.hpp"
+#include "agglo/experiments/granule.hpp"
+#include "agglo/experiments/packing.hpp"
+#include "agglo/measures/peak.hpp"
 
 namespace agglo {
 namespace {

@@ -12,12 +12,12 @@
 #include <sstream>
 #include <string>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/base/random.hpp"
+#include "agglo/experiments/overlap.hpp"
+#include "agglo/experiments/packing.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/overlap.hpp"
-#include "agglo/packing.hpp"
-#include "agglo/random.hpp"
 
 namespace agglo {
 namespace {

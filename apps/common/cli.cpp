@@ -6,7 +6,7 @@
 #include <exception>
 #include <limits>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::app {
 

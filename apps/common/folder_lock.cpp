@@ -12,7 +12,7 @@
 
 #include <fmt/format.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::app {
 

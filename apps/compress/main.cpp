@@ -13,14 +13,14 @@
 
 #include <fmt/format.h>
 
-#include "agglo/compression.hpp"
-#include "agglo/convergence_checks.hpp"
-#include "agglo/cost_estimate.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/compression.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/io/xyzr.hpp"
+#include "agglo/setup/convergence_checks.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 #include "gnuplot.hpp"

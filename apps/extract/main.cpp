@@ -7,12 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/errors.hpp"
-#include "agglo/granule.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/measure.hpp"
+#include "agglo/measures/measure.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 

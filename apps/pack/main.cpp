@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/cost_estimate.hpp"
+#include "agglo/experiments/packing.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
-#include "agglo/packing.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 #include "progress.hpp"

@@ -18,7 +18,7 @@
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataReader.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 #include "agglo/io/pvd.hpp"
 
 namespace agglo::render {

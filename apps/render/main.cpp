@@ -17,7 +17,7 @@
 
 #include <fmt/format.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 #include "cli.hpp"
 #include "frame_files.hpp"
 #include "picture.hpp"

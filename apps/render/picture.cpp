@@ -37,7 +37,7 @@
 #include <vtkTubeFilter.h>
 #include <vtkWindowToImageFilter.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::render {
 

@@ -26,12 +26,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/cost_estimate.hpp"
-#include "agglo/errors.hpp"
-#include "agglo/granule.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/laws/damping.hpp"
-#include "agglo/run_summary.hpp"
+#include "agglo/setup/cost_estimate.hpp"
+#include "agglo/setup/run_summary.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 
@@ -70,7 +70,7 @@ Config pack_keys(const Config& c) {
   Config k;
   k.particles = c.particles;
   k.contact = c.contact;
-  // agglo-pack compacts with pack.friction in place of contact.friction (core/src/packing.cpp),
+  // agglo-pack compacts with pack.friction in place of contact.friction (core/src/experiments/packing.cpp),
   // so the particle friction is no input of the packing: the points of a study that differ only
   // in friction then share one packing and granule (SPEC §4.5).
   k.contact.friction = ContactConfig{}.friction;

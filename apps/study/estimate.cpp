@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "agglo/cost_estimate.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 
 namespace agglo::study {
 

@@ -1,10 +1,10 @@
 #pragma once
-// agglo-study --estimate: the grid's cost before it runs (core/include/agglo/cost_estimate.hpp):
+// agglo-study --estimate: the grid's cost before it runs (core/include/agglo/setup/cost_estimate.hpp):
 // each stage's runs, steps and particle-steps, and the wall time on this machine at the speed a
 // short timed run of the engine measured.
 #include <string>
 
-#include "agglo/config.hpp"
+#include "agglo/setup/config.hpp"
 #include "grid.hpp"
 
 namespace agglo::study {

@@ -7,7 +7,7 @@
 #include <charconv>
 #include <map>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::study {
 

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "agglo/config.hpp"
+#include "agglo/setup/config.hpp"
 
 namespace agglo::study {
 

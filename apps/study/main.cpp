@@ -21,11 +21,11 @@
 
 #include <fmt/format.h>
 
-#include "agglo/convergence_checks.hpp"
-#include "agglo/cost_estimate.hpp"
-#include "agglo/errors.hpp"
-#include "agglo/granule.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
+#include "agglo/setup/convergence_checks.hpp"
+#include "agglo/setup/cost_estimate.hpp"
 #include "cli.hpp"
 #include "convergence.hpp"
 #include "estimate.hpp"

@@ -19,9 +19,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
-#include "agglo/run_summary.hpp"
+#include "agglo/setup/run_summary.hpp"
 #include "progress.hpp"
 #include "spawn.hpp"
 

@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 #include "agglo/io/atomic_file.hpp"
 
 extern char** environ;

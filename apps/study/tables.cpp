@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::study {
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/run_summary.hpp"
+#include "agglo/setup/run_summary.hpp"
 #include "grid.hpp"
 
 namespace agglo::study {

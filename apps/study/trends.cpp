@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "agglo/peak.hpp"
+#include "agglo/measures/peak.hpp"
 
 namespace agglo::study {
 

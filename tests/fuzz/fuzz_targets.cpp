@@ -12,13 +12,13 @@
 
 #include <fmt/format.h>
 
-#include "agglo/compression.hpp"
-#include "agglo/config.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/compression.hpp"
 #include "agglo/io/checkpoint.hpp"
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/pvd.hpp"
 #include "agglo/io/xyzr.hpp"
+#include "agglo/setup/config.hpp"
 
 namespace agglo::fuzz {
 

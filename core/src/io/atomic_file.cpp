@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::io {
 

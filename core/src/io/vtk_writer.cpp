@@ -21,10 +21,10 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
-#include "agglo/box.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/engine/stepper.hpp"
+#include "agglo/experiments/box.hpp"
 #include "agglo/io/atomic_file.hpp"
-#include "agglo/stepper.hpp"
 
 namespace agglo::io {
 

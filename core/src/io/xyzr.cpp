@@ -12,9 +12,9 @@
 
 #include <fmt/format.h>
 
-#include "agglo/errors.hpp"
+#include "agglo/base/errors.hpp"
+#include "agglo/experiments/overlap.hpp"
 #include "agglo/io/atomic_file.hpp"
-#include "agglo/overlap.hpp"
 
 namespace agglo::io {
 

@@ -8,8 +8,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "agglo/aligned.hpp"
-#include "agglo/errors.hpp"
+#include "agglo/base/aligned.hpp"
+#include "agglo/base/errors.hpp"
 
 namespace agglo::io {
 

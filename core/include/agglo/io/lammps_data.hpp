@@ -11,8 +11,8 @@
 // prepared workload in both codes from it).
 #include <string>
 
-#include "agglo/box.hpp"
-#include "agglo/particles.hpp"
+#include "agglo/engine/particles.hpp"
+#include "agglo/experiments/box.hpp"
 
 namespace agglo::io {
 

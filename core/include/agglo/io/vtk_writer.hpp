@@ -26,9 +26,9 @@
 #include <optional>
 #include <string>
 
-#include "agglo/forces.hpp"
+#include "agglo/engine/forces.hpp"
+#include "agglo/engine/particles.hpp"
 #include "agglo/io/pvd.hpp"
-#include "agglo/particles.hpp"
 
 namespace agglo {
 class Simulation;

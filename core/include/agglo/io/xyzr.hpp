@@ -4,7 +4,7 @@
 // a read gives the same bits.
 #include <string>
 
-#include "agglo/particles.hpp"
+#include "agglo/engine/particles.hpp"
 
 namespace agglo::io {
 

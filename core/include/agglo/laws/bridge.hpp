@@ -20,7 +20,7 @@
 //
 // The pair kernel (forces.cpp) and the scalar bridge_force() below evaluate a law with the same
 // expressions, so they give the same bits; laws are listed in bridge_laws.hpp.
-#include "agglo/contact_law.hpp"
+#include "agglo/laws/contact_law.hpp"
 
 namespace agglo {
 

@@ -10,7 +10,7 @@
 #include <numbers>
 #include <string_view>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
 #include "agglo/laws/bridge.hpp"
 
 namespace agglo {

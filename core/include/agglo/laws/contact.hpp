@@ -22,8 +22,8 @@
 // evaluate them with the same expressions, so they give the same bits.
 #include <cmath>
 
-#include "agglo/contact_law.hpp"
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
+#include "agglo/laws/contact_law.hpp"
 #include "agglo/laws/damping.hpp"
 #include "agglo/laws/damping_laws.hpp"
 

@@ -14,7 +14,7 @@
 // The laws are listed in damping_laws.hpp.
 #include <cmath>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
 #include "agglo/laws/law_parameter.hpp"
 
 namespace agglo {

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <string_view>
 
-#include "agglo/contact_law.hpp"
+#include "agglo/laws/contact_law.hpp"
 #include "agglo/laws/damping.hpp"
 #include "agglo/laws/damping_capped.hpp"
 

@@ -2,7 +2,7 @@
 // The paper's normal spring (SPEC §2, eq. 1): f_e = k_n (-h). Key: contact.k_n.
 #include <string_view>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
 
 namespace agglo {
 

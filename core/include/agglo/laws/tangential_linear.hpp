@@ -2,7 +2,7 @@
 // The paper's tangential spring (SPEC §2, eq. 5): a constant k_t. Key: contact.k_t.
 #include <string_view>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
 
 namespace agglo {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string_view>
 
-#include "agglo/contact_params.hpp"
+#include "agglo/engine/contact_params.hpp"
 #include "agglo/laws/elastic_material.hpp"
 
 namespace agglo {

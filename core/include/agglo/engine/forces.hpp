@@ -1,0 +1,57 @@
+#pragma once
+// The force phase of a step: a kernel over pairs that writes each pair's force to the pair arrays
+// (no atomics, no scatter), a gather that sums each particle's pairs in a fixed order, and the wall
+// contacts. Per-pair forces are kept: the stress, the force chains and the VTK output read them.
+#include <vector>
+
+#include "agglo/engine/contact_params.hpp"
+#include "agglo/engine/contacts.hpp"
+#include "agglo/engine/neighbors.hpp"
+#include "agglo/engine/pair_coefficients.hpp"
+#include "agglo/engine/particles.hpp"
+#include "agglo/engine/walls.hpp"
+
+namespace agglo {
+
+struct PairForces {
+  AlignedVector<double> fx, fy, fz;  // total force on the pair's second particle j (N)
+  AlignedVector<double> nx, ny, nz;  // unit normal from i to j
+  AlignedVector<double> tx, ty, tz;  // n x f_t: torque on i is -R_i (n x f_t), on j -R_j (n x f_t)
+  AlignedVector<double> normal;      // f_n = f_e + f_d + f_c (N), repulsive positive
+  AlignedVector<double> capillary;   // f_c (N), <= 0
+  AlignedVector<double> gap;         // h (m)
+  AlignedVector<std::uint8_t> sliding;  // 1 where the Coulomb threshold was reached
+  void resize(std::size_t pairs);
+};
+
+// Evaluates every pair's force at the current positions and velocities: the contact force
+// (spring, dashpots, friction) of SPEC §2, then the capillary force of each liquid bond (eq. 2-4)
+// at the gap just found. The tangential springs advance by v_t * spring_dt (dt in a step; 0 when
+// only priming the forces of a new scene). `coefficients` must be up to date with `pairs`
+// (PairCoefficients::update) and `out` sized to it.
+void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
+                         const PairCoefficients& coefficients, PairState& state,
+                         const ContactParams& params, double spring_dt, PairForces& out);
+
+// Sets every particle's force and torque to the sum of its pairs', in ascending pair order.
+void gather_pair_forces(ParticleStore& particles, const PairList& pairs, const PairForces& forces);
+
+// Brings each wall's candidate list up to date with the particles, the pair list and the wall
+// (see WallCandidates); particles that leave a list have their contact state zeroed.
+void update_wall_candidates(const ParticleStore& particles, const PairList& pairs,
+                            const std::vector<PlanarWall>& walls,
+                            std::vector<WallContacts>& contacts,
+                            std::vector<WallCandidates>& candidates);
+
+// Adds the wall contacts of the candidates to the particles' forces and torques and sets each
+// wall's total force. Called by every thread of a parallel region (or outside one): a worksharing
+// loop per wall, in wall order.
+void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
+                     std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates, const ContactParams& params,
+                     double spring_dt);
+
+// Adds m g to every particle's force.
+void add_body_acceleration(ParticleStore& particles, Vec3 acceleration);
+
+}  // namespace agglo

@@ -1,0 +1,549 @@
+#include "agglo/engine/forces.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "agglo/base/reduce.hpp"
+#include "agglo/engine/pair_coefficients.hpp"
+#include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/contact.hpp"
+#include "agglo/laws/contact_law.hpp"
+#include "agglo/laws/contact_laws.hpp"
+
+namespace agglo {
+
+namespace {
+
+// a if `condition`, else b: a select, not a branch, when both are already computed.
+inline double pick(bool condition, double a, double b) {
+  return condition ? a : b;
+}
+
+// The AVX2 and baseline clones of a function template (as of the plain kernels below). Clang
+// does not multiversion templates ("not yet supported"): its builds (the fuzz preset) take the
+// baseline, which gives the same bits.
+#if defined(__clang__)
+#define AGGLO_TEMPLATE_CLONES
+#else
+#define AGGLO_TEMPLATE_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
+// Pairs per unit of work of the threaded kernels: small enough to share out evenly, large enough
+// for the vector loop inside.
+constexpr std::size_t kPairBlock = 512;
+
+}  // namespace
+
+void PairForces::resize(std::size_t pairs) {
+  for (auto* f : {&fx, &fy, &fz, &nx, &ny, &nz, &tx, &ty, &tz, &normal, &capillary, &gap})
+    f->resize(pairs);
+  sliding.resize(pairs);
+}
+
+namespace {
+
+// Pairs a chunk of contact_forces_of_block() takes through its three passes. The values handed
+// from one pass to the next (a dozen buffers of this length on the stack, 12 KB) stay in L1
+// cache.
+constexpr std::size_t kChunkPairs = 128;
+
+// What one pass of a chunk leaves for the next, per pair of the chunk.
+struct ChunkScratch {
+  alignas(64) double vn[kChunkPairs];  // v_n at the contact point (m/s)
+  alignas(64) double vtx[kChunkPairs], vty[kChunkPairs], vtz[kChunkPairs];              // v_t (m/s)
+  alignas(64) double trial_x[kChunkPairs], trial_y[kChunkPairs], trial_z[kChunkPairs];  // f_t*
+  alignas(64) double limit[kChunkPairs];      // the Coulomb threshold mu max(0, f_e + f_d) (N)
+  alignas(64) double k_t[kChunkPairs];        // the tangential law's stiffness, where it varies
+  alignas(64) double magnitude[kChunkPairs];  // |f_t*| (N)
+};
+
+// The contact arithmetic of the `count` pairs from pair `begin` on. A function of its own, with
+// every array a restrict parameter: inside an OpenMP region GCC would reload the arrays through
+// the region's shared data and not vectorise. The loops need gathers (x[i], x[j]), which x86-64's
+// baseline lacks: an AVX2 clone is built beside the baseline one and the loader picks the one the
+// processor runs. Both give the same bits (no FMA contraction: -ffp-contract=off).
+//
+// Three passes over the chunk instead of one loop: the geometry and the contact point's
+// velocity; the normal force, the spring and the trial tangential force; the Coulomb test and the
+// outputs. One loop holds more live values than AVX2's sixteen registers, and GCC's spills
+// to the stack cost more than the whole arithmetic (one loop: 1.69x the time of a dry step,
+// bench/RESULTS.md); each pass's values fit, and what a pass hands on goes through L1. Each value
+// is the same expression as in one loop, so the bits are those of contact_law.hpp's functions.
+//
+// Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
+// the list) select zeros, so the loops vectorise. Each select keeps the bits of the branchy form
+// (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root of a
+// lane that is then thrown away may give inf or NaN, never a trap.
+//
+// Normal and Tangential are the contact laws (laws/contact.hpp); their per-pair constants are
+// read only where a law has them (the arrays are empty otherwise).
+template <class Normal, class Tangential>
+AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
+    std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
+    const double* __restrict x, const double* __restrict y, const double* __restrict z,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
+    const double* __restrict radius, const double* __restrict gamma_n,
+    const double* __restrict gamma_t, const double* __restrict normal_constant,
+    const double* __restrict tangential_constant, double* __restrict spring_x,
+    double* __restrict spring_y, double* __restrict spring_z, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz, double* __restrict nx, double* __restrict ny,
+    double* __restrict nz, double* __restrict tx, double* __restrict ty, double* __restrict tz,
+    double* __restrict normal, double* __restrict capillary, double* __restrict gap,
+    std::int64_t* __restrict sliding, double k_n, double k_t, double friction, double spring_dt) {
+  ChunkScratch s;
+  // Pass 1: n, h and the velocity of j relative to i at the contact point (SPEC §1).
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const int i = first[q], j = second[q];
+    const double ri = radius[i], rj = radius[j];
+    const Vec3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
+    const double dist = norm(d);
+    const Vec3 n = (1.0 / dist) * d;
+    const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
+    const Vec3 vc = Vec3{vx[j] - vx[i], vy[j] - vy[i], vz[j] - vz[i]} - cross(rj * wj + ri * wi, n);
+    const double vn = dot(vc, n);
+    const Vec3 vt = vc - vn * n;
+    nx[q] = n.x;
+    ny[q] = n.y;
+    nz[q] = n.z;
+    gap[q] = dist - ri - rj;
+    s.vn[k] = vn;
+    s.vtx[k] = vt.x;
+    s.vty[k] = vt.y;
+    s.vtz[k] = vt.z;
+  }
+  // Pass 2: f_e + f_d, the spring carried into the tangent plane and advanced
+  // (spring_onto_tangent_plane()), the trial force and the threshold (tangential_force()).
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const Vec3 n{nx[q], ny[q], nz[q]};
+    const double h = gap[q];
+    const bool touching = h < 0.0;
+    const Vec3 vt{s.vtx[k], s.vty[k], s.vtz[k]};
+    const double gn = gamma_n[q], gt = gamma_t[q];
+    double root = 0.0, nc = 0.0,
+           tc = 0.0;  // sqrt(-h) and the laws' constants, where they read them
+    if constexpr (Normal::needs_root || Tangential::needs_root)
+      root = std::sqrt(pick(touching, -h, 0.0));
+    if constexpr (Normal::per_pair) nc = normal_constant[q];
+    if constexpr (Tangential::per_pair) tc = tangential_constant[q];
+    const double fe = pick(touching, Normal::elastic(k_n, nc, h, root), 0.0);
+    const double kt = Tangential::stiffness(k_t, tc, root);
+    // Apart this is -gn * 0 = -0, which fe + fd turns into +0 (fe is +0): the bits of 0. The
+    // select goes on v_n, not on the product, so the load of gn is not a conditional one.
+    const double fd = -gn * pick(touching, s.vn[k], 0.0);
+    const Vec3 old{spring_x[q], spring_y[q], spring_z[q]};
+    const Vec3 projected = old - dot(old, n) * n;
+    const double projected2 = norm2(projected);
+    const double keep_length = std::sqrt(norm2(old) / projected2);
+    const bool degenerate = projected2 <= 0.0;
+    const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
+                      pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
+                      pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+    const Vec3 trial = -(kt * spring + gt * vt);
+    const double pressing = fe + fd;
+    // The liquid bridge's pull, f_c, is added by capillary_forces_of_chunk().
+    normal[q] = pressing;
+    // The advanced spring, before the Coulomb test of pass 3 keeps or resets it.
+    spring_x[q] = spring.x;
+    spring_y[q] = spring.y;
+    spring_z[q] = spring.z;
+    s.trial_x[k] = trial.x;
+    s.trial_y[k] = trial.y;
+    s.trial_z[k] = trial.z;
+    s.limit[k] = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
+    s.magnitude[k] = norm(trial);
+    if constexpr (Tangential::per_pair) s.k_t[k] = kt;
+  }
+  // Pass 3: the Coulomb test, the spring's reset, the force on j and the torque lever n x f_t.
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const Vec3 n{nx[q], ny[q], nz[q]};
+    const bool touching = gap[q] < 0.0;
+    const double gt = gamma_t[q];
+    const Vec3 vt{s.vtx[k], s.vty[k], s.vtz[k]};
+    const Vec3 spring{spring_x[q], spring_y[q], spring_z[q]};
+    const Vec3 trial{s.trial_x[k], s.trial_y[k], s.trial_z[k]};
+    const double limit = s.limit[k], magnitude = s.magnitude[k];
+    double kt = k_t;
+    if constexpr (Tangential::per_pair) kt = s.k_t[k];  // 0 apart: a reset thrown away below
+    const bool slides = !(magnitude <= limit);
+    const Vec3 cut = (limit / magnitude) * trial;
+    const Vec3 reset = (-1.0 / kt) * (cut + gt * vt);
+    const Vec3 ft{pick(touching, pick(slides, cut.x, trial.x), 0.0),
+                  pick(touching, pick(slides, cut.y, trial.y), 0.0),
+                  pick(touching, pick(slides, cut.z, trial.z), 0.0)};
+    spring_x[q] = pick(touching, pick(slides, reset.x, spring.x), 0.0);
+    spring_y[q] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
+    spring_z[q] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
+    const double fn = normal[q];
+    const Vec3 f = fn * n + ft;
+    const Vec3 nxft = cross(n, ft);
+    fx[q] = f.x;
+    fy[q] = f.y;
+    fz[q] = f.z;
+    tx[q] = pick(touching, nxft.x, 0.0);
+    ty[q] = pick(touching, nxft.y, 0.0);
+    tz[q] = pick(touching, nxft.z, 0.0);
+    capillary[q] = 0.0;
+    sliding[k] = touching & slides;
+  }
+}
+
+// Adds the capillary force of each liquid bond among the `count` pairs from pair `begin` on to
+// the forces contact_forces_of_chunk() left, at the gaps it found, under the bridge law `Law`
+// (laws/bridge.hpp): bridge_force<Law>() term for term. Vector passes around the law's decay:
+// where it does not vectorise (std::exp: no vector exp gives its bits) it is called only for the
+// stretched bridges, and everything else runs on every pair with selects.
+template <class Law>
+AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
+    std::size_t begin, std::size_t count, const double* __restrict bond_volume,
+    const double* __restrict bridge_force, const double* __restrict shape_a,
+    const double* __restrict shape_b, double* __restrict bond_scale,
+    double* __restrict bond_scale_volume, const double* __restrict gap, const double* __restrict nx,
+    const double* __restrict ny, const double* __restrict nz, double* __restrict fx,
+    double* __restrict fy, double* __restrict fz, double* __restrict normal,
+    double* __restrict capillary, double contact_angle) {
+  // Integer counts, so that the tests vectorise. The bonds first and alone: a dry chunk (every
+  // chunk of a dry run) then reads one array, not two, before it returns.
+  std::int64_t bonds = 0;
+  for (std::size_t k = 0; k < count; ++k)
+    bonds += bond_volume[begin + k] > 0.0;
+  if (bonds == 0) return;  // dry, or no liquid here
+  // Each bond's scale again where its V_b is not the one it was worked out for (a new list, a
+  // bond formed or broken, the liquid handed out anew: under the uniform rule a change of N
+  // changes every bond): the whole chunk then, as a vector pass.
+  std::int64_t stale = 0;
+  for (std::size_t k = 0; k < count; ++k)
+    stale += !(bond_scale_volume[begin + k] == bond_volume[begin + k]);
+  if (stale != 0) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t q = begin + k;
+      bond_scale[q] = Law::bond_scale(bond_volume[q], shape_a[q], shape_b[q]);
+      bond_scale_volume[q] = bond_volume[q];
+    }
+  }
+  alignas(64) double decay[kChunkPairs];           // the law's decay argument, then its decay
+  alignas(64) std::int64_t holds[kChunkPairs];     // a stretched bridge within its rupture distance
+  const double shape = 1.0 + 0.5 * contact_angle;  // within_rupture_distance()'s divisor
+  const auto stretched_bridges = [&]<bool kUnitShape>() {
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t q = begin + k;
+      const double vb = bond_volume[q], h = gap[q];
+      // At theta = 0 (the paper's) h / 1 is h to the bit: no division.
+      const double g = kUnitShape ? h : h / shape;
+      // Stretched (h >= 0) and within_rupture_distance(): at h = 0, g^3 = 0 <= V_b.
+      holds[k] = (vb > 0.0) & (h >= 0.0) & (g * g * g <= vb);
+      decay[k] = Law::decay_argument(h, bond_scale[q]);
+    }
+  };
+  if (shape == 1.0)
+    stretched_bridges.template operator()<true>();
+  else
+    stretched_bridges.template operator()<false>();
+  if constexpr (Law::scalar_decay) {
+    // The stretched bridges listed first, without a branch (a bridge is stretched or pressed as
+    // a coin falls), then the decay of each: no mispredicted branch around each call.
+    alignas(64) std::int32_t stretched[kChunkPairs];
+    std::size_t listed = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      stretched[listed] = static_cast<std::int32_t>(k);
+      listed += holds[k] != 0;
+    }
+    for (std::size_t s = 0; s < listed; ++s)
+      decay[stretched[s]] = Law::decay(decay[stretched[s]]);
+  } else {
+    for (std::size_t k = 0; k < count; ++k)
+      decay[k] = Law::decay(decay[k]);
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const double h = gap[q];
+    const bool bonded = bond_volume[q] > 0.0;
+    // Zero off the bonds, so the sums below are unconditional: selects on the sums would be turned
+    // into stores under a branch, which do not vectorise. Adding +0 keeps every force's bits (a
+    // force of exactly -0 would become +0, which no later sum or product can tell apart).
+    const double fc = pick(
+        bonded,
+        pick(h < 0.0, bridge_force[q], pick(holds[k] != 0, bridge_force[q] * decay[k], 0.0)), 0.0);
+    capillary[q] = fc;
+    normal[q] += fc;
+    fx[q] += fc * nx[q];
+    fy[q] += fc * ny[q];
+    fz[q] += fc * nz[q];
+  }
+}
+
+// Adds the bridges' lubrication force (laws/bridge_viscosity.hpp: lubrication_force(), term for
+// term) of the liquid bonds among the `count` pairs from pair `begin` on, after their capillary
+// force. Only runs with a viscosity (the paper's model has none), so it reads the velocities
+// again rather than have the contact passes keep v_n for it: v_n = (v_j - v_i) . n, spin having
+// no part along n.
+__attribute__((target_clones("avx2", "default"))) void lubrication_forces_of_chunk(
+    std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    const double* __restrict bond_volume, const double* __restrict lubrication,
+    const double* __restrict lubrication_gap, const double* __restrict gap,
+    const double* __restrict nx, const double* __restrict ny, const double* __restrict nz,
+    double* __restrict fx, double* __restrict fy, double* __restrict fz,
+    double* __restrict normal) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t q = begin + k;
+    const int i = first[q], j = second[q];
+    const double vn = (vx[j] - vx[i]) * nx[q] + (vy[j] - vy[i]) * ny[q] + (vz[j] - vz[i]) * nz[q];
+    const double h = gap[q], floor = lubrication_gap[q];
+    // std::max(h, h_min), as lubrication_force() takes it.
+    const double fv =
+        pick(bond_volume[q] > 0.0, -lubrication[q] * vn / pick(h < floor, floor, h), 0.0);
+    normal[q] += fv;
+    fx[q] += fv * nx[q];
+    fy[q] += fv * ny[q];
+    fz[q] += fv * nz[q];
+  }
+}
+
+// The contact forces of pairs [begin, end), kChunkPairs at a time, under the contact laws and the
+// bridge law `Law`.
+template <class Normal, class Tangential, class Law>
+void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
+                             const PairList& pairs, const PairCoefficients& coeff, PairState& state,
+                             const ContactParams& c, double spring_dt, PairForces& out) {
+  // The sliding flags as 64-bit lanes: a byte store in the vector loop would make GCC take 32
+  // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
+  alignas(64) std::int64_t sliding[kChunkPairs];
+  for (std::size_t from = begin; from < end; from += kChunkPairs) {
+    const std::size_t count = std::min(end - from, kChunkPairs);
+    contact_forces_of_chunk<Normal, Tangential>(
+        from, count, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
+        p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), coeff.normal_constant.data(),
+        coeff.tangential_constant.data(), state.spring_x.data(), state.spring_y.data(),
+        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
+        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        out.normal.data(), out.capillary.data(), out.gap.data(), sliding, c.k_n, c.k_t, c.friction,
+        spring_dt);
+    for (std::size_t k = 0; k < count; ++k)
+      out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
+    capillary_forces_of_chunk<Law>(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
+                                   coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(),
+                                   coeff.bond_scale.data(), coeff.bond_scale_volume.data(),
+                                   out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+                                   out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
+                                   out.capillary.data(), c.contact_angle);
+    if (!coeff.lubrication.empty())
+      lubrication_forces_of_chunk(from, count, pairs.first.data(), pairs.second.data(), p.vx.data(),
+                                  p.vy.data(), p.vz.data(), state.bond_volume.data(),
+                                  coeff.lubrication.data(), coeff.lubrication_gap.data(),
+                                  out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+                                  out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data());
+  }
+}
+
+}  // namespace
+
+void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
+                         const PairCoefficients& coeff, PairState& state, const ContactParams& c,
+                         double spring_dt, PairForces& out) {
+  const std::size_t np = pairs.size();
+  const std::size_t blocks = (np + kPairBlock - 1) / kPairBlock;
+  if (coeff.bond_scale.size() != np || coeff.bond_scale_volume.size() != np)
+    throw std::logic_error(
+        "compute_pair_forces: PairCoefficients::update() not called for the list");
+  // The laws chosen once, outside the loop; each thread of the team chooses the same.
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        with_bridge_law(c.bridge_law, [&]<class Law>(Law) {
+#pragma omp for schedule(static)
+          for (std::size_t b = 0; b < blocks; ++b) {
+            const std::size_t begin = b * kPairBlock, end = std::min(np, (b + 1) * kPairBlock);
+            contact_forces_of_block<Normal, Tangential, Law>(begin, end, p, pairs, coeff, state, c,
+                                                             spring_dt, out);
+          }
+        });
+      });
+}
+
+namespace {
+// The sign of a pair's force on its first (side 0) and second (side 1) particle.
+constexpr double kSideSign[2] = {-1.0, 1.0};
+}  // namespace
+
+void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {
+  const std::size_t n = p.size();
+  const int* __restrict start = pairs.gather_start.data();
+  const int* __restrict pair = pairs.gather_pair.data();
+  const auto* __restrict side = pairs.gather_side.data();
+  const double* __restrict fx = f.fx.data();
+  const double* __restrict fy = f.fy.data();
+  const double* __restrict fz = f.fz.data();
+  const double* __restrict tx = f.tx.data();
+  const double* __restrict ty = f.ty.data();
+  const double* __restrict tz = f.tz.data();
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0;
+    for (int e = start[i]; e < start[i + 1]; ++e) {
+      const int q = pair[e];
+      // The pair's force acts on its second particle; its first particle takes the opposite. A
+      // load, not a branch: the sides of a particle's pairs follow no pattern a predictor learns.
+      const double sign = kSideSign[side[e]];
+      sfx += sign * fx[q];
+      sfy += sign * fy[q];
+      sfz += sign * fz[q];
+      stx += tx[q];
+      sty += ty[q];
+      stz += tz[q];
+    }
+    const double r = p.radius[i];
+    p.fx[i] = sfx;
+    p.fy[i] = sfy;
+    p.fz[i] = sfz;
+    p.tx[i] = -r * stx;
+    p.ty[i] = -r * sty;
+    p.tz[i] = -r * stz;
+  }
+}
+
+void update_wall_candidates(const ParticleStore& p, const PairList& pairs,
+                            const std::vector<PlanarWall>& walls,
+                            std::vector<WallContacts>& contacts,
+                            std::vector<WallCandidates>& candidates) {
+  candidates.resize(walls.size());
+  const double skin = pairs.skin();
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const PlanarWall& wall = walls[w];
+    WallCandidates& list = candidates[w];
+    const Vec3 moved = wall.point - list.point;
+    const bool fresh = list.list_build == pairs.builds() && list.particle_count == p.size() &&
+                       wall.normal.x == list.normal.x && wall.normal.y == list.normal.y &&
+                       wall.normal.z == list.normal.z && norm2(moved) < 0.25 * skin * skin;
+    if (fresh) continue;
+    // Since this build a particle moves less than a skin (skin/2 from where the pair list saw it,
+    // which may be skin/2 from here) and the wall less than skin/2: a gap of two skins cannot
+    // close before the next build.
+    list.particles.clear();
+    WallContacts& wc = contacts[w];
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (wall.gap(p.position(i), p.radius[i]) < 2.0 * skin) {
+        list.particles.push_back(static_cast<int>(i));
+      } else {
+        // Out of reach, hence out of contact: no spring, no force (as every contact that opens).
+        wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
+        wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
+      }
+    }
+    list.point = wall.point;
+    list.normal = wall.normal;
+    list.list_build = pairs.builds();
+    list.particle_count = p.size();
+  }
+}
+
+namespace {
+
+template <class Normal, class Tangential>
+void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
+                             std::vector<WallContacts>& contacts,
+                             const std::vector<WallCandidates>& candidates, const ContactParams& c,
+                             double spring_dt) {
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const PlanarWall& wall = walls[w];
+    WallContacts& wc = contacts[w];
+    const std::vector<int>& near = candidates[w].particles;
+    const std::size_t count = near.size();
+    // Seen from the particle (i), the wall (j) lies along -normal.
+    const Vec3 nw = -wall.normal;
+    // Shared out among the team: each candidate is a particle of its own, and the loop's barrier
+    // keeps the walls in order for a particle that touches two (a corner of a box).
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < count; ++k) {
+      const int i = near[k];
+      const double r = p.radius[i];
+      const double h = wall.gap(p.position(i), r);
+      if (!(h < 0.0)) {
+        wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
+        wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
+        continue;
+      }
+      const Vec3 vc = (wall.velocity - wall.frame_velocity) - p.velocity(i) -
+                      cross(r * p.angular_velocity(i), nw);
+      const double vn = dot(vc, nw);
+      const Vec3 vt = vc - vn * nw;
+      const double m = 1.0 / p.inv_mass[i];
+      // A wall is of the particles' material, and R* = r: its dashpots as the pairs' (and the
+      // stability limits') take them, from the laws' stiffness.
+      const Dashpots dashpots = contact_dashpots<Normal, Tangential>(c, r, m);
+      const double gn = dashpots.normal, gt = dashpots.tangential;
+      const ContactForceOfLaws law = contact_force<Normal, Tangential>(
+          c, Normal::constant(c, r), Tangential::constant(c, r), h);
+      const double fe = law.elastic;
+      const double fd = normal_damping(gn, vn, h);
+      const Vec3 old{wc.spring_x[i], wc.spring_y[i], wc.spring_z[i]};
+      const Vec3 spring = spring_onto_tangent_plane(old, nw) + spring_dt * vt;
+      const TangentialForce t =
+          tangential_force(law.stiffness, gt, wall.friction, fe + fd, spring, vt);
+      wc.spring_x[i] = t.spring.x;
+      wc.spring_y[i] = t.spring.y;
+      wc.spring_z[i] = t.spring.z;
+      const Vec3 on_wall = (fe + fd) * nw + t.force;
+      wc.force_x[i] = on_wall.x;
+      wc.force_y[i] = on_wall.y;
+      wc.force_z[i] = on_wall.z;
+      const Vec3 torque = -r * cross(nw, t.force);
+      p.fx[i] -= on_wall.x;
+      p.fy[i] -= on_wall.y;
+      p.fz[i] -= on_wall.z;
+      p.tx[i] += torque.x;
+      p.ty[i] += torque.y;
+      p.tz[i] += torque.z;
+    }
+  }
+}
+
+}  // namespace
+
+void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
+                     std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates, const ContactParams& c,
+                     double spring_dt) {
+  with_contact_laws(
+      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
+        add_wall_forces_of_laws<Normal, Tangential>(p, walls, contacts, candidates, c, spring_dt);
+      });
+  // Each wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle order:
+  // the particles off a list hold zeros, which change no sum, so this is the sum over every
+  // particle, bit for bit, for any thread count. One thread, after every wall's loop (one barrier
+  // a wall and this one, not two a wall); the others wait at the end of the single.
+#pragma omp single
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const WallContacts& wc = contacts[w];
+    const std::vector<int>& near = candidates[w].particles;
+    Vec3 total, block;
+    std::size_t current = 0;
+    for (const int particle : near) {
+      const std::size_t i = static_cast<std::size_t>(particle);
+      if (i / kReduceBlock != current) {
+        total += block;
+        block = {};
+        current = i / kReduceBlock;
+      }
+      block += Vec3{wc.force_x[i], wc.force_y[i], wc.force_z[i]};
+    }
+    total += block;
+    walls[w].force = total;
+  }
+}
+
+void add_body_acceleration(ParticleStore& p, Vec3 g) {
+  const std::size_t n = p.size();
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = 1.0 / p.inv_mass[i];
+    p.fx[i] += m * g.x;
+    p.fy[i] += m * g.y;
+    p.fz[i] += m * g.z;
+  }
+}
+
+}  // namespace agglo
