@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "agglo/base/errors.hpp"
+#include "agglo/base/reduce.hpp"
 #include "agglo/experiments/compression.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"
@@ -299,6 +300,49 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
   EXPECT_NE(last_rows[0], last_rows[1]) << "the two bridge laws give the same run";
   EXPECT_NE(last_rows[0], last_rows[2]) << "the viscosity changes nothing";
   EXPECT_NE(last_rows[0], last_rows[3]) << "Hertz and Mindlin change nothing";
+}
+
+// The pair list of a resumed run is the uninterrupted run's, slot for slot, so that sums over its
+// slots round alike: the liquid total sums the bond volumes in blocks of kReduceBlock slots, and a
+// list rebuilt from the positions at the checkpoint (holding other out-of-reach pairs, rebuilt at
+// other steps) once moved those blocks and changed liquid_total in its last digits. Cut at several
+// moments of a frictional compression whose list holds several blocks and is rebuilt after each cut.
+TEST(Checkpoint, ResumedListKeepsEverySumOverPairsBitwise) {
+  Config c = small_config();
+  c.compress.platen_speed = 0.2;
+  c.compress.strain_max = 0.06;
+  const ParticleStore ball = fcc_ball(40e-6, 5e-6, 0.001, 2600.0);
+  CompressionTest whole(c, ball);
+  run_to_end(whole);
+  ASSERT_EQ(whole.phase(), CompressionTest::Phase::done);
+  ASSERT_GT(whole.simulation().pairs().size(), kReduceBlock) << "the sums need several blocks";
+  nlohmann::json expected = whole.summary().to_json();
+  for (const char* timing : {"wall_seconds", "particle_steps_per_second"})
+    expected.erase(timing);
+  for (const std::uint64_t cut : {5000u, 15000u}) {
+    SCOPED_TRACE("cut after " + std::to_string(cut) + " loading steps");
+    CompressionTest first(c, ball);
+    while (first.phase() == CompressionTest::Phase::relax)
+      first.advance(100000);
+    first.advance(cut);
+    ASSERT_EQ(first.phase(), CompressionTest::Phase::load);
+    const std::uint64_t builds_at_cut = first.simulation().pairs().builds();
+    auto resumed = CompressionTest::load(first.save(), "memory");
+    run_to_end(*resumed);
+    run_to_end(first);
+    EXPECT_GT(first.simulation().pairs().builds(), builds_at_cut) << "no rebuild after the cut";
+    ASSERT_EQ(whole.series().size(), resumed->series().size());
+    for (std::size_t k = 0; k < whole.series().size(); ++k)
+      ASSERT_EQ(series_line(whole.series()[k]), series_line(resumed->series()[k])) << "row " << k;
+    nlohmann::json got = resumed->summary().to_json();
+    for (const char* timing : {"wall_seconds", "particle_steps_per_second"})
+      got.erase(timing);
+    EXPECT_EQ(got.dump(), expected.dump());
+    const ParticleStore& a = whole.simulation().particles();
+    const ParticleStore& b = resumed->simulation().particles();
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a.wz.data(), b.wz.data(), a.wz.size() * sizeof(double)), 0);
+  }
 }
 
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build

@@ -2,9 +2,10 @@
 //
 // What is saved is what the next steps read: particles with their forces (the first half kick of
 // the resumed run uses them), walls with their contact springs, the pair state keyed by pair, the
-// liquid, the clock and the list's range. The pair list itself is rebuilt on load: which extra
-// pairs a list holds never changes a force (a pair out of reach adds an exact zero), and the
-// contact state follows the pair keys, so the resumed run is bitwise the uninterrupted one.
+// liquid, the clock, the list's range and the positions of its last build. The pair list is
+// rebuilt on load from those positions, so it holds the very pairs, in the very slots, of the
+// uninterrupted run's list and is next rebuilt at the same step: every force, and every sum over
+// the list's slots (the liquid audit's among them), is bitwise the uninterrupted run's.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -21,7 +22,11 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kStateTag = 0x41534d37;  // "ASM7"
+constexpr std::uint32_t kStateTag = 0x41534d38;  // "ASM8"
+// Written before the pair list's reference positions were saved: the list is rebuilt from the
+// current positions, so it may hold other out-of-reach pairs and be rebuilt at other steps than
+// the uninterrupted run's (no force changes, but sums over the list's slots may round otherwise).
+constexpr std::uint32_t kStateTagListFromPositions = 0x41534d37;  // "ASM7"
 // Written before the kicks' mass scale (compress.mass_scaling) was saved: read with real masses.
 constexpr std::uint32_t kStateTagRealMasses = 0x41534d36;  // "ASM6"
 // Written before the damping laws owned zeta: contact.damping_ratio among the contact's numbers
@@ -101,7 +106,8 @@ void read_named_law_parameters(io::BinaryReader& r, ContactParams& c) {
 
 ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
   const bool named_parameters =
-      tag == kStateTag || tag == kStateTagRealMasses || tag == kStateTagFixedDampingRatio;
+      tag == kStateTag || tag == kStateTagListFromPositions || tag == kStateTagRealMasses ||
+      tag == kStateTagFixedDampingRatio;
   const bool with_bridge_law = tag != kStateTagRichefeuOnly;
   const bool with_contact_laws = named_parameters || tag == kStateTagFixedLawFields;
   ContactParams c;  // every law parameter at its default, until read
@@ -111,7 +117,8 @@ ContactParams get_params(io::BinaryReader& r, std::uint32_t tag) {
   };
   for (double* v : {&c.k_n, &c.k_t, &c.gamma_n, &c.gamma_t, &c.friction})
     read_number(*v);
-  if (tag != kStateTag && tag != kStateTagRealMasses) read_law_parameter(r, c, kDampingRatio);
+  if (tag != kStateTag && tag != kStateTagListFromPositions && tag != kStateTagRealMasses)
+    read_law_parameter(r, c, kDampingRatio);
   for (double* v : {&c.kappa, &c.contact_angle})
     read_number(*v);
   if (!named_parameters) read_law_parameter(r, c, kLambdaPrefactor);
@@ -221,6 +228,8 @@ struct SimulationCodec {
     for (const auto* v :
          {&s.state_.spring_x, &s.state_.spring_y, &s.state_.spring_z, &s.state_.bond_volume})
       w.put_vector(*v);
+    for (const auto* v : {&s.pairs_.reference_x(), &s.pairs_.reference_y(), &s.pairs_.reference_z()})
+      w.put_vector(*v);
     w.put<std::uint8_t>(s.liquid_ ? 1 : 0);
     if (s.liquid_) {
       const LiquidBonds& l = *s.liquid_;
@@ -235,7 +244,8 @@ struct SimulationCodec {
 
   static std::unique_ptr<Simulation> load(io::BinaryReader& r) {
     const auto tag = r.get<std::uint32_t>();
-    if (tag != kStateTag && tag != kStateTagRealMasses && tag != kStateTagFixedDampingRatio &&
+    if (tag != kStateTag && tag != kStateTagListFromPositions && tag != kStateTagRealMasses &&
+        tag != kStateTagFixedDampingRatio &&
         tag != kStateTagFixedLawFields && tag != kStateTagLinearOnly &&
         tag != kStateTagRichefeuOnly)
       throw InputError(r.origin() + ": damaged (no simulation state where one was expected)");
@@ -268,7 +278,7 @@ struct SimulationCodec {
     require(finite(s.gravity_) && std::isfinite(s.time_), r, "gravity or time");
     const auto steps = r.get<std::uint64_t>();
     s.lost_bonds_ = r.get<std::uint64_t>();
-    if (tag == kStateTag) {
+    if (tag == kStateTag || tag == kStateTagListFromPositions) {
       std::vector<double> scale;
       r.get_vector(scale, n);
       if (!scale.empty() && scale.size() != n)
@@ -313,7 +323,17 @@ struct SimulationCodec {
       if (i >= j || j >= n || (k > 0 && keys[k - 1] >= keys[k]))
         throw InputError(r.origin() + ": damaged (pair keys)");
     }
-    s.pairs_.build(s.particles_, s.range_, s.skin_);
+    if (tag == kStateTag) {
+      ParticleStore at_build = s.particles_;
+      for (auto* v : {&at_build.x, &at_build.y, &at_build.z}) {
+        r.get_vector(*v);
+        if (v->size() != n) throw InputError(r.origin() + ": damaged (pair list positions)");
+        require(all_finite(*v), r, "non-finite pair list positions");
+      }
+      s.pairs_.build(at_build, s.range_, s.skin_);
+    } else {
+      s.pairs_.build(s.particles_, s.range_, s.skin_);
+    }
     s.state_ = std::move(state);
     s.state_.carry_over(keys, s.pairs_);
     if (r.get<std::uint8_t>() != 0) {

@@ -30,6 +30,11 @@ class PairList {
     return !(dx * dx + dy * dy + dz * dz <= 0.25 * skin_ * skin_);
   }
 
+  // The positions of the last build (m), from which the same list is built again (checkpoints).
+  const AlignedVector<double>& reference_x() const { return ref_x_; }
+  const AlignedVector<double>& reference_y() const { return ref_y_; }
+  const AlignedVector<double>& reference_z() const { return ref_z_; }
+
   std::size_t size() const { return first.size(); }
   double range() const { return range_; }
   double skin() const { return skin_; }
