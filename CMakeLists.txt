@@ -1,11 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
 # C is enabled only because VTK's package configuration looks for MPI::MPI_C where MPI is installed.
-project(Agglo VERSION 0.1.0 LANGUAGES C CXX)
+project(Agglo VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -65,6 +66,7 @@ if(AGGLO_FUZZ)
   return()
 endif()
 add_subdirectory(apps)
+include(cmake/install.cmake)
 
 if(AGGLO_BUILD_TESTS)
   enable_testing()

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "agglo/base/errors.hpp"
+#include "agglo/base/version.hpp"
 
 namespace agglo::app {
 
@@ -76,6 +77,8 @@ int report(const std::string& name, const char* message, int code) {
 int run_app(const std::string& name, int argc, const char* const* argv, CLI::App& app,
             const std::function<int()>& body) {
   try {
+    app.set_version_flag("--version", "agglo-" + name + " " + version_text(),
+                         "print the version and the commit it was built from, and exit");
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

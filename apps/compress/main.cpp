@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
 #include "agglo/experiments/compression.hpp"
 #include "agglo/io/atomic_file.hpp"
@@ -55,7 +56,8 @@ void write_series(const std::string& dir, const CompressionTest& test) {
 
 nlohmann::json run_json(const CompressionTest& test, int threads) {
   return {{"app", kKind},
-          {"version", AGGLO_VERSION},
+          {"version", std::string(agglo::version())},
+          {"commit", std::string(agglo::commit())},
           {"seed", test.config().run.seed},
           {"threads", threads},
           {"particles", test.simulation().particles().size()},

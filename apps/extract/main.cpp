@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
 #include "agglo/experiments/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const nlohmann::json report = {{"app", "agglo-extract"},
-                                   {"version", AGGLO_VERSION},
+                                   {"version", std::string(agglo::version())},
                                    {"input", input},
                                    {"particles", e.granule.size()},
                                    {"particles_requested", count},

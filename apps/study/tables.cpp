@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
 
 namespace agglo::study {
@@ -194,7 +195,8 @@ nlohmann::json study_json(const Grid& grid, const std::vector<GridPoint>& points
     list.push_back(std::move(j));
   }
   return {{"app", "agglo-study"},
-          {"version", AGGLO_VERSION},
+          {"version", std::string(agglo::version())},
+          {"commit", std::string(agglo::commit())},
           {"grid",
            {{"size_ratio", grid.size_ratios},
             {"friction", grid.frictions},
