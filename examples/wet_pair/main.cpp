@@ -24,7 +24,7 @@ int main() {
   spheres.add(0, {0, 0, 0}, radius, density);
   spheres.add(1, {2 * radius, 0, 0}, radius, density);  // touching: gap 0
 
-  const double bond_volume = 1e-17;              // m^3: V_L, all in one bond
+  const double bond_volume = 1e-17;             // m^3: V_L, all in one bond
   const double h_max = std::cbrt(bond_volume);  // contact angle 0
   const double skin = Simulation::default_skin(spheres);
   Simulation sim(std::move(spheres), ContactParams(config), 1e-9, skin);

@@ -44,7 +44,6 @@ constexpr Choice<MassScaling> mass_scaling_choices[] = {{"none", MassScaling::no
 constexpr Choice<MeanRadius> mean_radius_choices[] = {{"number", MeanRadius::number},
                                                       {"volume", MeanRadius::volume}};
 
-
 // While a configuration loads, liquid.volume_ratio is NaN until a file or override gives it (or
 // after "auto"), so that finish() can tell a given ratio from the default: liquid.amount =
 // "debonding_distance" with a ratio given too is a slip (which amount was meant?), refused.
