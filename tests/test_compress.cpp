@@ -305,8 +305,8 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
 // The pair list of a resumed run is the uninterrupted run's, slot for slot, so that sums over its
 // slots round alike: the liquid total sums the bond volumes in blocks of kReduceBlock slots, and a
 // list rebuilt from the positions at the checkpoint (holding other out-of-reach pairs, rebuilt at
-// other steps) once moved those blocks and changed liquid_total in its last digits. Cut at several
-// moments of a frictional compression whose list holds several blocks and is rebuilt after each cut.
+// other steps) once moved those blocks and changed liquid_total in its last digits. Cut at two
+// moments of a frictional compression whose list holds several blocks and is rebuilt after each.
 TEST(Checkpoint, ResumedListKeepsEverySumOverPairsBitwise) {
   Config c = small_config();
   c.compress.platen_speed = 0.2;

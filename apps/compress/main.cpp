@@ -13,8 +13,8 @@
 
 #include <fmt/format.h>
 
-#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
+#include "agglo/base/version.hpp"
 #include "agglo/experiments/compression.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/checkpoint.hpp"

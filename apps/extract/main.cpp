@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
+#include "agglo/base/version.hpp"
 #include "agglo/experiments/granule.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/io/lammps_data.hpp"

@@ -2,7 +2,8 @@
 // fraction, places them by random sequential addition at pack.packing_fraction_start, compacts
 // them isotropically with six frictionless walls under a pressure servo to pack.pressure (cohesion
 // off, friction pack.friction) until at rest, and writes packing.xyzr and pack.json into --out.
-// The method, its constants and thresholds: core/include/agglo/experiments/packing.hpp and box_servo.hpp.
+// The method, its constants and thresholds: core/include/agglo/experiments/packing.hpp and
+// box_servo.hpp.
 #include <chrono>
 #include <cmath>
 
@@ -39,7 +40,7 @@ nlohmann::json pack_report(const Config& config, const PackResult& r, int thread
   return {
       {"app", "agglo-pack"},
       {"version", std::string(agglo::version())},
-          {"commit", std::string(agglo::commit())},
+      {"commit", std::string(agglo::commit())},
       {"particles", r.particles.size()},
       {"packing_fraction", number(r.core.packing_fraction)},
       {"coordination", number(r.core.coordination)},

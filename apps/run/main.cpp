@@ -70,9 +70,9 @@ Config pack_keys(const Config& c) {
   Config k;
   k.particles = c.particles;
   k.contact = c.contact;
-  // agglo-pack compacts with pack.friction in place of contact.friction (core/src/experiments/packing.cpp),
-  // so the particle friction is no input of the packing: the points of a study that differ only
-  // in friction then share one packing and granule (SPEC §4.5).
+  // agglo-pack compacts with pack.friction in place of contact.friction
+  // (core/src/experiments/packing.cpp), so the particle friction is no input of the packing: the
+  // points of a study that differ only in friction then share one packing and granule (SPEC §4.5).
   k.contact.friction = ContactConfig{}.friction;
   // The packing's dashpots are the damping law's, zeta included; the other laws' parameters are
   // not its inputs (it compacts with the paper's springs and no bridge).

@@ -1,7 +1,7 @@
 #pragma once
-// agglo-study --estimate: the grid's cost before it runs (core/include/agglo/setup/cost_estimate.hpp):
-// each stage's runs, steps and particle-steps, and the wall time on this machine at the speed a
-// short timed run of the engine measured.
+// agglo-study --estimate: the grid's cost before it runs
+// (core/include/agglo/setup/cost_estimate.hpp): each stage's runs, steps and particle-steps, and
+// the wall time on this machine at the speed a short timed run of the engine measured.
 #include <string>
 
 #include "agglo/setup/config.hpp"

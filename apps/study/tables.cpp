@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "agglo/base/version.hpp"
 #include "agglo/base/errors.hpp"
+#include "agglo/base/version.hpp"
 
 namespace agglo::study {
 

@@ -301,8 +301,9 @@ std::string config_reference() {
   std::string out =
       "# Configuration keys\n\n"
       "Every key Agglo reads (SPEC §7): its default, the values it takes and what it is. SI "
-      "units.\nGenerated from the schema in `core/src/setup/config_schema.cpp`, where every default and check "
-      "is written\nonce, by `agglo-run --config-reference > docs/config.md`; a test "
+      "units.\nGenerated from the schema in `core/src/setup/config_schema.cpp`, where every "
+      "default and check is written\nonce, by `agglo-run --config-reference > docs/config.md`; a "
+      "test "
       "(`ConfigReference.DocsConfigMdIsCurrent`)\nfails when this file falls behind it. A "
       "configuration file sets keys by section\n(`[contact]` then `friction = 0.5`), the command "
       "line by `--set contact.friction=0.5`;\n`\"auto\"` unsets an optional key to its "

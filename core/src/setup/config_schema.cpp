@@ -440,5 +440,4 @@ std::string unknown_section_message(std::string_view name) {
   return fmt::format("unknown section [{}] (known sections: {})", name, known_sections());
 }
 
-
 }  // namespace agglo::config_detail
