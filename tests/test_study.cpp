@@ -258,6 +258,34 @@ TEST(StudyApp, TinyStudyEndToEnd) {
   EXPECT_EQ(read_all(out / "study.json"), json_text);
   EXPECT_EQ(summary_times(runs), times);
 
+  // The records of scripts/study-records, copied elsewhere as a repository holds them: they
+  // rebuild the same study.csv with --report-only, and a study run into them skips every point.
+  {
+    const std::string records = dir + "/records";
+    fs::remove_all(records);
+    const std::string copy = "bash " + std::string(AGGLO_SOURCE_DIR) + "/scripts/study-records " +
+                             out.string() + " " + records + " >/dev/null";
+    ASSERT_EQ(std::system(copy.c_str()), 0);
+    EXPECT_FALSE(fs::exists(records + "/runs/sr1/s0/mu0.00/pack"));
+    EXPECT_FALSE(fs::exists(records + "/runs/sr1/s0/mu0.00/compress/checkpoint"));
+    const std::string args = "--config " + std::string(AGGLO_SOURCE_DIR) +
+                             "/data/presets/quick.toml --config " + dir + "/tiny.toml --out " +
+                             records;
+    const test::AppResult rebuilt = test::run_app("study", args + " --report-only --gnuplot none");
+    EXPECT_EQ(rebuilt.exit_code, 0) << rebuilt.output;
+    EXPECT_EQ(read_all(records + "/study.csv"), csv_text);
+    const test::AppResult skipped = test::run_app("study", args + " --gnuplot none");
+    EXPECT_NE(skipped.output.find("(4 already finished)"), std::string::npos) << skipped.output;
+    EXPECT_EQ(read_all(records + "/study.csv"), csv_text);
+    // A follower still to run, whose leader's records hold no packing: it makes its own, from the
+    // group's seed, and compresses to the same bits.
+    fs::remove_all(records + "/runs/sr1/s0/mu0.60");
+    const test::AppResult follower = test::run_app("study", args + " --gnuplot none");
+    EXPECT_NE(follower.output.find("(3 already finished)"), std::string::npos) << follower.output;
+    EXPECT_EQ(read_json(records + "/runs/sr1/s0/mu0.60/compress/summary.json")["peak_stress"],
+              read_json(runs / "sr1/s0/mu0.60/compress/summary.json")["peak_stress"]);
+  }
+
   // One deleted summary: that point alone runs again (from its final checkpoint).
   fs::remove(runs / "sr2/s0/mu0.60/compress/summary.json");
   const test::AppResult one = test::run_app("study", tiny_args(dir));

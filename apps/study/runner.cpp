@@ -160,6 +160,10 @@ class Runner {
     Outcome& outcome = outcomes_[index];
     const fs::path run = dir(p);
     try {
+      if (finished_as_configured(run, config_, p)) {
+        outcome.state = State::already_done;
+        return;
+      }
       if (std::string why = ready_point(grid_, options_.runs_dir, p); !why.empty()) {
         outcome.state = State::not_run;
         outcome.message = std::move(why);
@@ -307,19 +311,29 @@ std::string ready_point(const Grid& grid, const fs::path& runs_dir, const Point&
   const Point& leader = grid.points[p.leader];
   if (has_stages(runs_dir / leader.name)) {
     share_stages(runs_dir / leader.name, run);
-  } else if (!has_stages(run)) {
+  } else if (!has_stages(run) && !fs::exists(runs_dir / leader.name / "compress/summary.json")) {
+    // A leader finished without its stages is a point's records copied from elsewhere: the
+    // follower packs and cuts its own (the group's seed, so the same bits), else the group failed.
     return fmt::format("not run: the packing or granule of its group failed (see {}/{})",
                        leader.name, kRunLog);
   }
   return {};
 }
 
+std::string point_config_text(const Config& config, const Point& p) {
+  return "# Written by agglo-study: the study's configuration at the point " + p.name + "\n" +
+         to_toml(point_config(config, p));
+}
+
+bool finished_as_configured(const fs::path& run, const Config& config, const Point& p) {
+  return fs::exists(run / "compress/summary.json") &&
+         read_text(run / kPointConfig) == point_config_text(config, p);
+}
+
 std::uintmax_t prepare_point(const fs::path& run, const Config& config, const Point& p) {
   const fs::path point_file = run / kPointConfig;
-  io::write_file_atomically(point_file.string(), [&](std::ostream& s) {
-    s << "# Written by agglo-study: the study's configuration at the point " << p.name << "\n"
-      << to_toml(point_config(config, p));
-  });
+  const std::string text = point_config_text(config, p);
+  io::write_file_atomically(point_file.string(), [&](std::ostream& s) { s << text; });
   const fs::path log = run / kRunLog;
   {
     std::ofstream header(log, std::ios::app);

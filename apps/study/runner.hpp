@@ -65,11 +65,19 @@ bool has_stages(const std::filesystem::path& run);
 void share_stages(const std::filesystem::path& leader, const std::filesystem::path& follower);
 
 // Makes the point's folder and gives a follower its group's packing and granule (the leader's,
-// else the ones it already has); returns why the point cannot run (its group's stages failed),
-// empty if it can.
+// else the ones it already has, else none where the leader finished without them, so that
+// agglo-run makes them); returns why the point cannot run (its group's stages failed), empty if
+// it can.
 std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
                         const Point& point);
 
+// The text prepare_point writes as the point's configuration (study_point.toml).
+std::string point_config_text(const Config& config, const Point& p);
+// Whether the point finished under exactly this configuration: its compress/summary.json is there
+// and its study_point.toml is the one the study writes now. Such a point is not run again; this
+// holds too for a point's records copied from elsewhere (scripts/study-records), which keep no
+// stages for agglo-run to recognise.
+bool finished_as_configured(const std::filesystem::path& run, const Config& config, const Point& p);
 // Writes <run>/study_point.toml and a header line in <run>/agglo-run.log; returns the log's size
 // after the header, from where failure_line() reads this run's messages.
 std::uintmax_t prepare_point(const std::filesystem::path& run, const Config& config,
