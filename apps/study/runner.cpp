@@ -325,9 +325,31 @@ std::string point_config_text(const Config& config, const Point& p) {
          to_toml(point_config(config, p));
 }
 
+namespace {
+
+// A point's configuration as the comparison of finished_as_configured sees it: the threads, the
+// study's scheduling and Slurm's settings change no result, and the text is written anew by this
+// build (a key added since, at its default, is no difference).
+std::string results_relevant_text(Config c) {
+  c.run.threads = 0;
+  c.study = StudyConfig{};
+  c.slurm = SlurmConfig{};
+  return to_toml(c);
+}
+
+}  // namespace
+
 bool finished_as_configured(const fs::path& run, const Config& config, const Point& p) {
-  return fs::exists(run / "compress/summary.json") &&
-         read_text(run / kPointConfig) == point_config_text(config, p);
+  if (!fs::exists(run / "compress/summary.json")) return false;
+  const fs::path recorded = run / kPointConfig;
+  const std::string text = read_text(recorded);
+  if (text.empty()) return false;
+  try {
+    return results_relevant_text(parse_config(text, recorded.string())) ==
+           results_relevant_text(point_config(config, p));
+  } catch (const InputError&) {
+    return false;  // unreadable: agglo-run decides
+  }
 }
 
 std::uintmax_t prepare_point(const fs::path& run, const Config& config, const Point& p) {

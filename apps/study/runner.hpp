@@ -73,10 +73,10 @@ std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
 
 // The text prepare_point writes as the point's configuration (study_point.toml).
 std::string point_config_text(const Config& config, const Point& p);
-// Whether the point finished under exactly this configuration: its compress/summary.json is there
-// and its study_point.toml is the one the study writes now. Such a point is not run again; this
-// holds too for a point's records copied from elsewhere (scripts/study-records), which keep no
-// stages for agglo-run to recognise.
+// Whether the point finished under this configuration: its compress/summary.json is there and its
+// study_point.toml holds the configuration the study gives it now (threads, scheduling and Slurm
+// settings aside). Such a point is not run again; this holds too for a point's records copied
+// from elsewhere (scripts/study-records), which keep no stages for agglo-run to recognise.
 bool finished_as_configured(const std::filesystem::path& run, const Config& config, const Point& p);
 // Writes <run>/study_point.toml and a header line in <run>/agglo-run.log; returns the log's size
 // after the header, from where failure_line() reads this run's messages.
