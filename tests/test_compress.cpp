@@ -348,10 +348,10 @@ TEST(Checkpoint, ResumedListKeepsEverySumOverPairsBitwise) {
 // Checkpoints as agglo-compress wrote them (the fuzz seeds asm2-interrupted-file, from the build
 // before the bridge laws, asm3-willett-viscous-file, asm4-hertz-mindlin-file and
 // asm5-named-law-parameters-file, interrupted runs of a 13-particle granule, and
-// asm6-damping-law-by-name-file and asm7-mass-scaled-file, of the first 13 spheres of
-// tests/fuzz/xyzr/fcc108.xyzr; byte 0 is
-// the fuzz target's kind): the old one resumes as the paper's law without viscosity, the newer ones
-// with the laws and viscosity they were run with.
+// asm6-damping-law-by-name-file, asm7-mass-scaled-file and asm8-list-positions-file, of the first
+// 13 spheres of tests/fuzz/xyzr/fcc108.xyzr; byte 0 is the fuzz target's kind): the old one resumes
+// as the paper's law without viscosity, the newer ones with the laws and viscosity they were run
+// with.
 std::unique_ptr<CompressionTest> resumed_seed(const std::string& seed_name) {
   std::ifstream in(std::string(AGGLO_SOURCE_DIR) + "/tests/fuzz/checkpoint/" + seed_name,
                    std::ios::binary);
@@ -414,6 +414,12 @@ TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   ASSERT_EQ(scaled->simulation().mass_scale().size(), 13u);
   for (double f : scaled->simulation().mass_scale())
     EXPECT_NEAR(f, 9.64, 0.01);
+  // asm8-list-positions-file: the same 13 spheres, the demo preset compressed to strain 0.01 and
+  // finished; the payload holds the positions of the pair list's last build (ASM8).
+  const auto listed = resumed_seed("asm8-list-positions-file");
+  EXPECT_EQ(listed->phase(), CompressionTest::Phase::done);
+  EXPECT_EQ(listed->simulation().pairs().reference_x().size(), 13u);
+  EXPECT_GT(listed->simulation().pairs().size(), 0u);
 }
 
 class DamagedCheckpoint : public ::testing::Test {
