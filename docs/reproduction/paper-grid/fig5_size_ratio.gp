@@ -11,14 +11,3 @@ set output outfile
 set grid
 set xlabel "size ratio α = d_{max} / d_{min}"
 set offsets 0.2, 0.2, 0, 0
-set multiplot layout 1,3 title "friction μ = 1"
-set ylabel "σ_p / σ_c"
-set title "(a)"
-plot "fig5_size_ratio.dat" using 1:2:3 with yerrorlines lw 2 pt 7 notitle
-set ylabel "packing fraction Φ"
-set title "(b)"
-plot "fig5_size_ratio.dat" using 1:4:5 with yerrorlines lw 2 pt 7 notitle
-set ylabel "wet coordination Z"
-set title "(c)"
-plot "fig5_size_ratio.dat" using 1:6:7 with yerrorlines lw 2 pt 7 notitle
-unset multiplot
