@@ -25,7 +25,7 @@ if(AGGLO_BUILD_TESTS)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/compare-check)
   set_tests_properties(compare_lammps_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=1")
-  # Hertz and Mindlin against pair_style granular (SPEC §2, "Other laws").
+  # Hertz and Mindlin against pair_style granular (docs/model.md#other-laws-beside-the-papers).
   add_test(NAME compare_lammps_check_hertz
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare-lammps --check --model hertz --particles 500
                    --threads 1 --pack-exe $<TARGET_FILE:agglo-pack>

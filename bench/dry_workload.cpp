@@ -13,9 +13,9 @@
 //     full precision.
 //
 // The damping is given as a ratio zeta, per pair gamma = 2 zeta sqrt(k_n m*) (m* the particle's
-// mass at a wall), for the normal and the tangential dashpot alike (SPEC §2, damping = "ratio");
-// zeta = 0 turns both off. Under Hertz and Mindlin the dashpots are constant (damping =
-// "viscous"): --gamma, normal and tangential.
+// mass at a wall), for the normal and the tangential dashpot alike (damping = "ratio",
+// docs/model.md#time-step-and-stability); zeta = 0 turns both off. Under Hertz and Mindlin the
+// dashpots are constant (damping = "viscous"): --gamma, normal and tangential.
 #include <algorithm>
 #include <chrono>
 #include <numbers>
@@ -197,7 +197,8 @@ int run(const RunOptions& o) {
   const ContactParams params = contact_params(o);
   const double r0 = p.radius[0];
   const double density = p.mass(0) / (4.0 / 3.0 * std::numbers::pi * r0 * r0 * r0);
-  // Refuses a step the damping or the springs cannot take (SPEC §2), before anything runs.
+  // Refuses a step the damping or the springs cannot take (docs/model.md#time-step-and-stability),
+  // before anything runs.
   const StabilityLimits limits = choose_time_step(
       params, SizeClasses{p.min_radius(), p.max_radius(), density, 0.0}, o.dt, o.dt);
   const double skin = o.skin ? *o.skin : Simulation::default_skin(p);

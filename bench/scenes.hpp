@@ -88,8 +88,8 @@ inline Simulation packed_simulation(int particles, int size_ratio) {
   return Simulation(std::move(p), bench_contact(), 2e-11, skin);
 }
 
-// The same scene wet: the uniform rule of SPEC §3 with Table 1's liquid (V_L = 0.018 of the
-// solid volume), updated every step.
+// The same scene wet: the uniform rule (docs/model.md#how-it-is-shared-out) with Table 1's liquid
+// (V_L = 0.018 of the solid volume), updated every step.
 inline Simulation wet_simulation(int particles, int size_ratio, LiquidMode mode) {
   Simulation sim = packed_simulation(particles, size_ratio);
   LiquidParams lp;

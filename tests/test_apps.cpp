@@ -1,5 +1,5 @@
-// What every app promises (SPEC §7): --help lists the common options and exits 0; a bad
-// configuration key, a wrong type, a negative stiffness or a negative friction is refused with
+// What every app promises (README.md, "Every app"): --help lists the common options and exits 0; a
+// bad configuration key, a wrong type, a negative stiffness or a negative friction is refused with
 // exit code 2 and a message that names the key.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// The bridges' lubrication force (laws/bridge_viscosity.hpp, SPEC §2 "Other laws"): its
-// constants against SPEC's equal-sphere form, two bonded spheres closing freely against the
+// The bridges' lubrication force (laws/bridge_viscosity.hpp, docs/model.md#capillary-bridges):
+// its constants against the equal-sphere form there, two bonded spheres closing freely against the
 // analytic solution of their approach, and its dashpot in the damping limit.
 #include <gtest/gtest.h>
 

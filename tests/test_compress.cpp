@@ -1,6 +1,6 @@
-// The compression protocol (SPEC §4.3-4.4): strain, sigma_c and stresses against hand values, the
-// platen and Love-Weber stresses against each other, peak detection on synthetic curves, and
-// checkpoints that resume bitwise and refuse damage.
+// The compression protocol (docs/model.md#compression and #measures): strain, sigma_c and stresses
+// against hand values, the platen and Love-Weber stresses against each other, peak detection on
+// synthetic curves, and checkpoints that resume bitwise and refuse damage.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -58,7 +58,8 @@ TEST(Compression, StrainSigmaCAndPlatenStressFollowTheDefinitions) {
     sum_r += r;
   CompressionTest t(c, std::move(ball));
   EXPECT_DOUBLE_EQ(t.sigma_c(), 0.072 / (sum_r / static_cast<double>(n)));
-  EXPECT_NEAR(t.sigma_c(), 14400.0, 1e-6) << "SPEC §8: 14.4 kPa for 10 µm spheres";
+  EXPECT_NEAR(t.sigma_c(), 14400.0, 1e-6)
+      << "docs/model.md#worked-numbers: 14.4 kPa for 10 µm spheres";
   run_to_end(t);
   ASSERT_EQ(t.phase(), CompressionTest::Phase::done);
   const double h0 = t.diameter(), dt = t.simulation().dt();

@@ -1,5 +1,5 @@
-// Configuration loading (SPEC §7): defaults, presets, layering of files and --set overrides, the
-// error messages for every kind of bad input, the to_toml round trip, and the shared app CLI.
+// Configuration loading (docs/config.md): defaults, presets, layering of files and --set overrides,
+// the error messages for every kind of bad input, the to_toml round trip, and the shared app CLI.
 #include <gtest/gtest.h>
 
 #include <cmath>

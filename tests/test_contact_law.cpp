@@ -1,6 +1,6 @@
-// The force laws of SPEC §2 (contact_law.hpp) against the equations evaluated independently: by
-// literal arithmetic in the test and by reference values worked out beforehand at 30 digits
-// (mpmath), never against the code's own output.
+// The force laws of docs/model.md#contact-forces (contact_law.hpp) against the equations evaluated
+// independently: by literal arithmetic in the test and by reference values worked out beforehand at
+// 30 digits (mpmath), never against the code's own output.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -62,7 +62,7 @@ struct BridgeCase {
 
 constexpr double kRi = 5e-6;
 constexpr double kKappa = 0.45;
-// V_b = 0.006 (pi/6) d^3 with d = 10 µm (SPEC §3): 3.14159...e-18 m^3.
+// V_b = 0.006 (pi/6) d^3 with d = 10 µm (docs/model.md#how-much-liquid): 3.14159...e-18 m^3.
 const double kBondVolume = 0.006 * (kPi / 6.0) * 1e-15;
 
 const BridgeCase kCases[] = {
@@ -99,7 +99,7 @@ TEST(ContactLaw, DecayLengthAndRuptureDistanceMatchEquations3And4) {
     EXPECT_TRUE(near_rel(decay_length(0.9, c.r_j, kRi, kBondVolume), c.lambda_ref, 1e-13));
     EXPECT_TRUE(near_rel(rupture_distance(c.theta, kBondVolume), c.h_max_ref, 1e-13));
   }
-  // h_max ~ 0.15 d for this bond volume (SPEC §3).
+  // h_max ~ 0.15 d for this bond volume (docs/model.md#how-much-liquid).
   EXPECT_NEAR(rupture_distance(0.0, kBondVolume) / 10e-6, 0.146, 0.001);
 }
 
@@ -139,7 +139,8 @@ TEST(ContactLaw, CapillaryForceMatchesEquation2) {
 }
 
 TEST(ContactLaw, CapillaryForceInContactIsKappaRgOfSpecTable) {
-  // SPEC §8: kappa R_g for 10-10, 5-5, 10-5, 2-2 and 10-2 µm pairs (diameters).
+  // docs/model.md#worked-numbers: kappa R_g for 10-10, 5-5, 10-5, 2-2 and 10-2 µm pairs
+  // (diameters).
   struct Row {
     double d_i, d_j, kappa_rg;
   };
@@ -151,9 +152,10 @@ TEST(ContactLaw, CapillaryForceInContactIsKappaRgOfSpecTable) {
   }
 }
 
-// Willett et al. (2000), SPEC §2 "Other laws": f_c = -2 pi gamma_s cos(theta) R_h / (1 + 1.05 S +
-// 2.5 S^2), S = h sqrt(R_h / V_b), for the pairs of kCases (gamma_s = 0.072 N/m, V_b =
-// kBondVolume), against 30-digit values (mpmath): in contact, at h_max / 4 and at h_max.
+// Willett et al. (2000), docs/model.md#capillary-bridges:
+// f_c = -2 pi gamma_s cos(theta) R_h / (1 + 1.05 S + 2.5 S^2), S = h sqrt(R_h / V_b), for the pairs
+// of kCases (gamma_s = 0.072 N/m, V_b = kBondVolume), against 30-digit values (mpmath): in contact,
+// at h_max / 4 and at h_max.
 TEST(ContactLaw, WillettBridgeMatchesItsClosedForm) {
   struct Row {
     double r_j, theta, in_contact, at_quarter, at_h_max;
@@ -249,7 +251,7 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
 
   struct Row {
     double mi, mj;
-    double m_eff_spec, zeta_spec, dt_gamma_spec;  // SPEC §8, rounded there
+    double m_eff_spec, zeta_spec, dt_gamma_spec;  // docs/model.md#worked-numbers, rounded there
     double critical_ref;                          // 2 sqrt(k_n m*), 15 digits (mpmath)
   };
   const Row rows[] = {
@@ -262,7 +264,7 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
   for (const Row& r : rows) {
     SCOPED_TRACE(::testing::Message() << "m* = " << r.m_eff_spec);
     const double m_eff = r.mi * r.mj / (r.mi + r.mj);
-    // The worked numbers of SPEC §8, to the digits printed there.
+    // The worked numbers of docs/model.md, to the digits printed there.
     EXPECT_NEAR(m_eff, r.m_eff_spec, 0.005 * r.m_eff_spec);
     const double critical = 2.0 * std::sqrt(k_n * m_eff);
     EXPECT_TRUE(near_rel(critical, r.critical_ref, 1e-13));
@@ -294,7 +296,8 @@ TEST(ContactLaw, CappedPerModeCapsTheTangentialDashpotAtItsOwnCriticalValue) {
   // The tangential mode of a pair: stiffness k_t, the contact point's mass m*/3.5 (spin
   // included), so its critical damping is 2 sqrt(k_t m*/3.5). Worked here by hand for Table 1.
   const double k_n = 1000.0, k_t = 800.0, gamma = 5e-5;
-  const double m22 = 5.45e-15, m1010 = 6.81e-13;  // m* of 2-2 and 10-10 µm pairs (SPEC §8)
+  // m* of 2-2 and 10-10 µm pairs (docs/model.md#worked-numbers).
+  const double m22 = 5.45e-15, m1010 = 6.81e-13;
   // 2 sqrt(800 x 5.45e-15 / 3.5) = 2.2322e-6 and 2 sqrt(800 x 6.81e-13 / 3.5) = 2.4952e-5.
   EXPECT_NEAR(tangential_dashpot("capped_per_mode", gamma, 1.0, k_n, k_t, m22), 2.2322e-6,
               0.0001e-6);

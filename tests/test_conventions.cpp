@@ -1,7 +1,7 @@
-// The conventions the paper leaves open (SPEC §3, §4.4), each against numbers worked out here
-// independently: V_L from a debonding distance against an O(N^2) count on a packing, both mean
-// radii against sums over the granule file, Z without rattlers against a hand count, and the
-// configuration refusing the combinations that make no sense.
+// The conventions the paper leaves open (docs/model.md#liquid and #measures), each against numbers
+// worked out here independently: V_L from a debonding distance against an O(N^2) count on a
+// packing, both mean radii against sums over the granule file, Z without rattlers against a hand
+// count, and the configuration refusing the combinations that make no sense.
 #include <gtest/gtest.h>
 
 #include <algorithm>

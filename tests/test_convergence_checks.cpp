@@ -33,8 +33,8 @@ TEST(ConvergenceWarnings, EachNamesItsKey) {
   // 5000-particle ones (+5 %, docs/convergence.md).
   EXPECT_TRUE(warnings({"compress.inertial_number=5e-3", "granule.particles=2000"}).empty());
   EXPECT_TRUE(names(warnings({"compress.inertial_number=5e-3"}),
-                    "compress.inertial_number = 0.005 is faster than SPEC's 0.001 on a granule "
-                    "of 5000 particles"));
+                    "compress.inertial_number = 0.005 is faster than the default 0.001 on a "
+                    "granule of 5000 particles"));
   EXPECT_TRUE(warnings({"compress.inertial_number=1e-3"}).empty());
   EXPECT_TRUE(
       names(warnings({"compress.inertial_number=1e-2"}), "compress.inertial_number = 0.01"));

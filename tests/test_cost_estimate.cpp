@@ -1,6 +1,6 @@
 // Time to science before a run (cost_estimate.hpp): the moments of the size distribution and the
-// steps of a compression against SPEC §8's worked numbers, the packing model against its own
-// measurements, and agglo-study --estimate as a user runs it.
+// steps of a compression against the worked numbers of docs/model.md, the packing model against its
+// own measurements, and agglo-study --estimate as a user runs it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,7 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(CostEstimate, MomentsOfTheSizeDistributionAreSpecsWorkedNumbers) {
-  // SPEC §8: number-mean d 10, 6.67, 3.33 µm; mean particle volume 524, 175, 34.9 µm^3.
+  // docs/model.md#worked-numbers: number-mean d 10, 6.67, 3.33 µm; mean particle volume 524,
+  // 175, 34.9 µm^3.
   EXPECT_NEAR(number_mean_diameter(10e-6, 1.0), 10e-6, 1e-15);
   EXPECT_NEAR(number_mean_diameter(10e-6, 2.0), 6.667e-6, 0.001e-6);
   EXPECT_NEAR(number_mean_diameter(10e-6, 5.0), 3.333e-6, 0.001e-6);
@@ -34,17 +35,19 @@ TEST(CostEstimate, CompressionStepsFollowTheInertialNumberAndTheStep) {
   const CompressionSteps s = compression_steps(c);
   EXPECT_DOUBLE_EQ(s.dt, 1e-9);
   EXPECT_DOUBLE_EQ(s.relax_steps, 20000);
-  // SPEC §8: strain rate 235 /s at I = 1e-3 for size ratio 1; the platen travels h0 (1 - e^-0.3).
+  // docs/model.md#worked-numbers: strain rate 235 /s at I = 1e-3 for size ratio 1; the platen
+  // travels h0 (1 - e^-0.3).
   const double rate = (1.0 - std::exp(-0.3)) / (s.loading_steps * s.dt);
   EXPECT_NEAR(rate, 235.0, 1.0);
 
   // A given platen speed: the strain rate is v / D, D the diameter of granule.particles spheres
-  // at a packing fraction of 0.62 (SPEC §8: 5000 of 10 µm make D = 201 µm).
+  // at a packing fraction of 0.62 (docs/model.md#worked-numbers: 5000 of 10 µm make D = 201 µm).
   c.compress.platen_speed = 0.047;
   const CompressionSteps v = compression_steps(c);
   EXPECT_NEAR((1.0 - std::exp(-0.3)) / (v.loading_steps * v.dt), 0.047 / 201e-6, 2.0);
 
-  // Size ratio 5: the step of the capped dashpots (SPEC §2), a strain rate of 1223 /s.
+  // Size ratio 5: the step of the capped dashpots (docs/model.md#time-step-and-stability), a strain
+  // rate of 1223 /s.
   c.compress.platen_speed.reset();
   c.particles.size_ratio = 5.0;
   const CompressionSteps five = compression_steps(c);

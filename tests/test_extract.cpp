@@ -1,7 +1,8 @@
-// Step 2 of the protocol (SPEC §4.2) and the granule's measures (SPEC §4.4), granule.hpp: the cut
-// holds the requested count of whole particles, every one inside the sphere, recentred and at
-// rest; a packing too small for the granule is refused; the lens volume and the inner packing
-// fraction agree with independent computations; agglo-extract as a user runs it.
+// Step 2 of the protocol (docs/model.md#granule-extraction) and the granule's measures
+// (docs/model.md#measures), granule.hpp: the cut holds the requested count of whole particles,
+// every one inside the sphere, recentred and at rest; a packing too small for the granule is
+// refused; the lens volume and the inner packing fraction agree with independent computations;
+// agglo-extract as a user runs it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -142,9 +143,9 @@ TEST(GranuleMeasures, InnerPackingFractionMatchesAnIndependentSum) {
   const ParticleStore& g = e.granule;
   const GranuleMeasures m = granule_measures(g);
   EXPECT_DOUBLE_EQ(m.size_ratio, g.max_radius() / g.min_radius());
-  // Independent: D = the height along z (SPEC §4.2-4.4: the initial platen gap), the lens of
-  // each particle with the inner sphere (radius D/2 - d_max) about the centroid by the cap
-  // route, the outer fraction and both mean radii, summed here.
+  // Independent: D = the height along z (docs/model.md#granule-extraction: the initial platen gap),
+  // the lens of each particle with the inner sphere (radius D/2 - d_max) about the centroid by the
+  // cap route, the outer fraction and both mean radii, summed here.
   Vec3 c{};
   for (std::size_t i = 0; i < g.size(); ++i)
     c += g.position(i);

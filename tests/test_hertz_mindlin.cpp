@@ -1,8 +1,8 @@
-// Hertz's normal force and Mindlin's tangential stiffness (SPEC §2, "Other laws"), against numbers
-// worked out apart from the code: the formulas at chosen overlaps (30-digit mpmath values), the
-// undamped head-on impact of Hertz theory (maximum overlap and duration, between two spheres and
-// against a wall), the spring limit of the step by hand, and the restitution of a damped impact
-// below one.
+// Hertz's normal force and Mindlin's tangential stiffness
+// (docs/model.md#other-laws-beside-the-papers), against numbers worked out apart from the code: the
+// formulas at chosen overlaps (30-digit mpmath values), the undamped head-on impact of Hertz theory
+// (maximum overlap and duration, between two spheres and against a wall), the spring limit of the
+// step by hand, and the restitution of a damped impact below one.
 #include <gtest/gtest.h>
 
 #include <cmath>

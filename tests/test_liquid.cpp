@@ -1,6 +1,6 @@
-// Liquid bonds (SPEC §3): the uniform fixed point against a brute-force search, the local
-// redistribution on hand-built scenes against hand-computed volumes, the exact volume audit, and
-// cohesion holding a cluster together.
+// Liquid bonds (docs/model.md#liquid): the uniform fixed point against a brute-force search, the
+// local redistribution on hand-built scenes against hand-computed volumes, the exact volume audit,
+// and cohesion holding a cluster together.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,8 +19,9 @@
 namespace agglo {
 namespace {
 
-// The SPEC's rule read literally: try every N from the largest down; N qualifies when the N
-// smallest gaps are all below h_max(V_L/N) = (1 + theta/2) (V_L/N)^(1/3).
+// The uniform rule of docs/model.md#how-it-is-shared-out read literally: try every N from the
+// largest down; N qualifies when the N smallest gaps are all below
+// h_max(V_L/N) = (1 + theta/2) (V_L/N)^(1/3).
 std::size_t brute_force_bond_count(std::vector<double> gaps, double total, double theta) {
   std::sort(gaps.begin(), gaps.end());
   for (std::size_t n = gaps.size(); n >= 1; --n) {

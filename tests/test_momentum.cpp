@@ -258,7 +258,8 @@ INSTANTIATE_TEST_SUITE_P(Agglo, FreeCloud,
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
-  // The whole prestressed cluster turning rigidly: v_i = W x x_i, w_i = W. Then SPEC §1 gives
+  // The whole prestressed cluster turning rigidly: v_i = W x x_i, w_i = W. Then the contact
+  // velocity of docs/model.md#contact-geometry is
   //   v_c = W x (x_j - x_i) - (R_j + R_i) W x n = (|x_j - x_i| - R_i - R_j) W x n = h W x n,
   // normal to n, so v_n = 0 (no damping: f_n = k_n (-h)) and, with no spring yet,
   // f_t = -gamma_t h W x n: a rigid motion shears a contact only through its overlap.
@@ -300,10 +301,10 @@ TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
 // The energy balance holds where the spring energy 1/2 k_t |xi|^2 is a true potential, i.e. where
 // the Coulomb reset can only shorten the spring: with no tangential dashpot (gamma_t = 0, the reset
 // gives |xi| = mu (f_e + f_d) / k_t < |xi_trial|), or with no friction at all (the spring then
-// exerts no force and is left out). With gamma_t > 0 the SPEC §2 reset xi = -(f_t + gamma_t
-// v_t)/k_t (LAMMPS's rule) stores the dashpot force in the spring: a fast-sliding contact gets a
-// long spring from nothing, so kinetic + elastic + 1/2 k_t |xi|^2 is not a Lyapunov function there
-// (it rises by a few per cent in this cloud) and is not checked.
+// exerts no force and is left out). With gamma_t > 0 the reset of docs/model.md#contact-forces,
+// xi = -(f_t + gamma_t v_t)/k_t (LAMMPS's rule), stores the dashpot force in the spring: a
+// fast-sliding contact gets a long spring from nothing, so kinetic + elastic + 1/2 k_t |xi|^2 is
+// not a Lyapunov function there (it rises by a few per cent in this cloud) and is not checked.
 struct EnergyCase {
   const char* name;
   const char* damping;  // the damping law's name

@@ -1,6 +1,6 @@
-// Step 1 of the protocol (SPEC §4.1): the size sampler, the random placement, the exact volumes
-// the core measure counts, packings that reach random close packing (and a denser one at size
-// ratio 5), and agglo-pack as a user runs it.
+// Step 1 of the protocol (docs/model.md#packing): the size sampler, the random placement, the exact
+// volumes the core measure counts, packings that reach random close packing (and a denser one at
+// size ratio 5), and agglo-pack as a user runs it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,10 +29,10 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(SizeSampler, VolumeFractionIsEqualInTenEqualDiameterBins) {
-  // SPEC §4.1: uniform in particle volume fraction between d_min and d_max. Each bin's volume
-  // fraction f_k is a ratio estimator; its standard error by the delta method is
-  // sqrt(var(v (1_k - f_k)) / n) / mean(v). With 20 bins at 3 standard errors about one seed in
-  // 20 fails somewhere by chance: the seed is fixed, so the test is deterministic.
+  // docs/model.md#packing: uniform in particle volume fraction between d_min and d_max. Each bin's
+  // volume fraction f_k is a ratio estimator; its standard error by the delta method is
+  // sqrt(var(v (1_k - f_k)) / n) / mean(v). With 20 bins at 3 standard errors about one seed in 20
+  // fails somewhere by chance: the seed is fixed, so the test is deterministic.
   const std::size_t n = 100000;
   const int bins = 10;
   for (double ratio : {2.0, 5.0}) {
@@ -185,7 +185,8 @@ class Packings : public ::testing::Test {
     c.pack.friction = 0.0;
     c.particles.size_ratio = size_ratio;
     // Table 1's damping capped where it is overdamped, as the presets have it: at size ratio 5
-    // the plain viscous damping would force a time step 8x smaller (SPEC §2).
+    // the plain viscous damping would force a time step 8x smaller
+    // (docs/model.md#time-step-and-stability).
     c.contact.damping = "capped";
     c.run.seed = 7;
     return c;

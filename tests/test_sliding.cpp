@@ -43,8 +43,9 @@ Scene sphere_on_plane(double gx) {
 }
 
 // Kinetic + normal elastic + gravitational energy (J). The tangential spring is left out: after a
-// Coulomb reset (SPEC §2) it holds -(f_t + gamma_t v_t)/k_t, which is not stored elastic energy.
-// What a Coulomb-limited spring can really store is at most (mu f_n)^2 / (2 k_t).
+// Coulomb reset (docs/model.md#contact-forces) it holds -(f_t + gamma_t v_t)/k_t, which is not
+// stored elastic energy. What a Coulomb-limited spring can really store is at most
+// (mu f_n)^2 / (2 k_t).
 double mechanical_energy(const Simulation& sim) {
   const ParticleStore& p = sim.particles();
   const double m = p.mass(0), inertia = p.inertia(0);

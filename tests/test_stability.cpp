@@ -1,5 +1,5 @@
-// The time-step check of SPEC §2: its numbers, its refusals, and the criterion validated by
-// experiment on the cluster SPEC describes (fcc, 500 spheres of 2 µm, 12 contacts each, 1 %
+// The time-step check of docs/model.md#time-step-and-stability: its numbers, its refusals, and the
+// criterion validated by experiment on a cluster (fcc, 500 spheres of 2 µm, 12 contacts each, 1 %
 // overlap).
 #include <gtest/gtest.h>
 
@@ -40,7 +40,7 @@ double mass(double r) {
 }
 
 TEST(StabilityLimits, NormalDampingLimitIsTwelveContactsOnTheSmallestSphere) {
-  // SPEC's number is for the normal dashpot alone: no tangential damping.
+  // The number below (3.6e-11 s) is for the normal dashpot alone: no tangential damping.
   ContactParams c = table1();
   c.friction = 0.0;
   c.gamma_t = 0.0;
@@ -48,12 +48,12 @@ TEST(StabilityLimits, NormalDampingLimitIsTwelveContactsOnTheSmallestSphere) {
   SizeClasses s = sizes(5.0);
   s.wall_friction = 0.0;
   const StabilityLimits l = stability_limits(c, s);
-  // SPEC §2: dt < 2 m / (12 gamma) = 3.6e-11 s for the 2 µm spheres.
+  // The damping limit: dt < 2 m / (12 gamma) = 3.6e-11 s for the 2 µm spheres.
   EXPECT_NEAR(l.dt_damping, 2.0 * mass(1e-6) / (12 * 5e-5), 1e-15);
   EXPECT_NEAR(l.dt_damping, 3.63e-11, 0.01e-11);
   EXPECT_DOUBLE_EQ(l.radius_damping, 1e-6);
   EXPECT_EQ(l.contacts_damping, 12);
-  // Spring: 0.1 sqrt(m*/k_n) for two 2 µm spheres, m* = 5.45e-15 kg (SPEC §8).
+  // Spring: 0.1 sqrt(m*/k_n) for two 2 µm spheres, m* = 5.45e-15 kg (docs/model.md#worked-numbers).
   EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-20);
 }
 
@@ -65,7 +65,7 @@ TEST(StabilityLimits, WithoutTangentialForcesOnlyTheNormalChannelCounts) {
   SizeClasses s = sizes(5.0);
   s.tangential = false;
   const StabilityLimits l = stability_limits(c, s);
-  EXPECT_NEAR(l.dt_damping, 2.0 * mass(1e-6) / (12 * 5e-5), 1e-22);  // 3.6e-11 s (SPEC §2)
+  EXPECT_NEAR(l.dt_damping, 2.0 * mass(1e-6) / (12 * 5e-5), 1e-22);  // 3.6e-11 s, as above
   EXPECT_EQ(l.stiffness_spring, 1000.0);
   EXPECT_NEAR(l.dt_spring, 0.1 * std::sqrt(0.5 * mass(1e-6) / 1000.0), 1e-22);
   // With the tangential channel: its dashpot 3.5x, its stiffness 3.5 k_t = 2800 N/m.
@@ -206,11 +206,12 @@ double worst_energy_growth(Simulation& sim, double k_n, std::uint64_t steps) {
   return worst;
 }
 
-// SPEC §2's experiment: the fcc cluster of 2 µm spheres, gamma = 5e-5, frictionless.
+// The experiment behind the damping limit: the fcc cluster of 2 µm spheres, gamma = 5e-5,
+// frictionless.
 double fcc_energy_growth(double dt_over_limit, std::uint64_t steps) {
   ContactParams c = table1();
   c.friction = 0.0;
-  c.gamma_t = 0.0;  // frictionless: only the normal dashpot acts, as in SPEC's experiment
+  c.gamma_t = 0.0;  // frictionless: only the normal dashpot acts, as in the cluster experiment
   SizeClasses s = sizes(5.0);
   s.r_max = s.r_min;
   s.wall_friction = 0.0;
@@ -283,7 +284,7 @@ TEST(MassScaling, OnlyTheSpheresWhoseDampingLimitIsBelowTheStepGetHeavier) {
   EXPECT_EQ(contacts(2e-6, 1e-6), 28.0);
   EXPECT_EQ(contacts(5e-6, 1e-6), 114.0);
   const double gamma = 5e-5;
-  const double limit_1 = 2.0 * mass(1e-6) / (12.0 * gamma);  // SPEC §2's 3.6e-11 s
+  const double limit_1 = 2.0 * mass(1e-6) / (12.0 * gamma);  // 3.6e-11 s, the normal dashpot's
   const double limit_2 = 2.0 * mass(2e-6) / (28.0 * gamma);
   const double limit_5 = 2.0 * mass(5e-6) / (114.0 * gamma);
   ParticleStore p;
@@ -356,7 +357,8 @@ double scaled_energy(const Simulation& sim, double k_n) {
   return e;
 }
 
-// SPEC §2's cluster physics: 2 µm spheres, Table 1's gamma_n, frictionless, no tangential dashpot.
+// The cluster experiment's physics: 2 µm spheres, Table 1's gamma_n, frictionless, no tangential
+// dashpot.
 ContactParams spec_cluster_contact() {
   ContactParams c = table1();
   c.friction = 0.0;
@@ -372,7 +374,7 @@ SizeClasses spec_cluster_sizes() {
 }
 
 TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
-  // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless), which diverges at twice
+  // The fcc cluster (2 µm spheres, gamma = 5e-5, frictionless), which diverges at twice
   // its damping limit with real masses (AtTwiceTheLimitTheClusterDiverges): with the masses of
   // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the real masses' spring
   // limit is 6.4x).
@@ -418,7 +420,7 @@ double worst_scaled_energy_growth(Simulation& sim, double k_n, int steps) {
 }
 
 TEST(StabilityCriterion, MassScaledLightSpheresBesideRealMassHeavyOnesStayBounded) {
-  // SPEC §2's cluster (fcc, 2 µm spheres, gamma = 5e-5, frictionless, 12 contacts each) with every
+  // The fcc cluster (2 µm spheres, gamma = 5e-5, frictionless, 12 contacts each) with every
   // other sphere eight times as dense, at 4x the damping limit of the light ones: the light ones
   // are scaled (5x), the heavy ones keep their real mass (4 / (0.8 x 8) < 1), side by side.
   const ContactParams c = spec_cluster_contact();

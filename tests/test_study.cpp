@@ -401,8 +401,8 @@ TEST(StudyApp, AggregatesAndTrendsOfSyntheticSummaries) {
   EXPECT_NEAR(p10["wet_coordination"]["std"].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(p10["peak_strain"]["mean"].get<double>(), 0.06, 1e-12);
 
-  // The data built to show every trend of SPEC §5: Rumpf Phi Z / 2 is 1.83 at size ratio 1 and
-  // 2.67 at 5; sigma_p/sigma_c at mu = 1 goes from 2.2 to 4.4: ratio 2.0.
+  // The data built to show every trend of the paper (docs/reproduction.md): Rumpf Phi Z / 2 is 1.83
+  // at size ratio 1 and 2.67 at 5; sigma_p/sigma_c at mu = 1 goes from 2.2 to 4.4: ratio 2.0.
   for (const char* id : {"peak", "friction", "size_ratio_strength", "size_ratio_doubling",
                          "size_ratio_structure", "rumpf"})
     EXPECT_EQ(verdict(study, id), "holds") << id << "\n" << study["trends"].dump(2);

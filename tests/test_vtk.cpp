@@ -1,7 +1,8 @@
-// VTK frames (SPEC §6, issue 6): every array of the particles, contacts and platens files read back
-// through VTK's own reader and checked against forces worked out here from the contact law's
-// equations on a hand-built scene; the files inline binary, never appended; the collections; the
-// observer leaving the trajectory alone; resuming; malformed collections refused; agglo-render.
+// VTK frames (README.md, "Looking at the results"; issue 6): every array of the particles, contacts
+// and platens files read back through VTK's own reader and checked against forces worked out here
+// from the contact law's equations on a hand-built scene; the files inline binary, never appended;
+// the collections; the observer leaving the trajectory alone; resuming; malformed collections
+// refused; agglo-render.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -147,7 +148,7 @@ std::unique_ptr<Simulation> hand_built_scene() {
   return sim;
 }
 
-// The forces of SPEC §2 on the scene, worked out term by term.
+// The forces of docs/model.md#contact-forces on the scene, worked out term by term.
 struct ExpectedPair {
   int i, j;
   double normal, capillary, gap, bond;
@@ -339,8 +340,8 @@ TEST(VtkFrames, PlatensFileHoldsEachWallAsASquareWithItsForce) {
 }
 
 TEST(VtkFrames, FreeLiquidIsTheFilmWhenNoPairIsCloseEnoughForABond) {
-  // Three spheres 100 µm apart and 3e-18 m^3 of liquid (h_max 1.4 µm): no bond, so SPEC §3 leaves
-  // the liquid on the particles, a third each.
+  // Three spheres 100 µm apart and 3e-18 m^3 of liquid (h_max 1.4 µm): no bond, so the uniform rule
+  // leaves the liquid on the particles, a third each.
   TempDir dir("films");
   ParticleStore p;
   for (int k = 0; k < 3; ++k)
@@ -360,7 +361,8 @@ TEST(VtkFrames, FreeLiquidIsTheFilmWhenNoPairIsCloseEnoughForABond) {
 }
 
 TEST(VtkFrames, FilesAreCompressedInlineBinaryNeverAppended) {
-  // ParaView 5.11 on Debian 12 refuses any AppendedData section (SPEC §6).
+  // ParaView 5.11 on Debian 12 refuses any AppendedData section (README.md, "Looking at the
+  // results").
   TempDir dir("binary");
   const auto sim = hand_built_scene();
   io::FrameWriter frames(dir.path.string());

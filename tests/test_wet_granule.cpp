@@ -1,8 +1,9 @@
-// The experiment in small (SPEC §4-5, issue "compression"): a 400-particle granule cut from a real
-// packing, wetted with Table 1's liquid and crushed at mu = 0.5, rises to a peak and then declines;
-// the same granule dry, crushed the same way, carries far less stress at the same strain. Both
-// facts are the paper's, not numbers fitted here: cohesion is what gives the granule its
-// strength, of the order of sigma_c (SPEC §5: Rumpf's Phi Z / 2 gives about 1-3).
+// The experiment in small (docs/model.md, docs/reproduction.md; issue "compression"): a
+// 400-particle granule cut from a real packing, wetted with Table 1's liquid and crushed at
+// mu = 0.5, rises to a peak and then declines; the same granule dry, crushed the same way, carries
+// far less stress at the same strain. Both facts are the paper's, not numbers fitted here: cohesion
+// is what gives the granule its strength, of the order of sigma_c (docs/reproduction.md: Rumpf's
+// Phi Z / 2 gives about 1-3).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,7 +80,7 @@ TEST(WetGranule, PeaksThenDeclinesAndDryCarriesFarLess) {
   const double peak_strain = strain[peak.index];
   EXPECT_GT(peak_strain, 0.02);
   EXPECT_LT(peak_strain, 0.28);
-  // Of the order of sigma_c (SPEC §5).
+  // Of the order of sigma_c (docs/reproduction.md).
   EXPECT_GT(peak.value, 0.3);
   EXPECT_LT(peak.value, 3.0);
   // A decline, not a plateau: the last tenth of the loading sits clearly below the peak.

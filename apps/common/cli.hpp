@@ -1,6 +1,7 @@
 #pragma once
-// What every Agglo app shares (SPEC §7): the common options, turning them into a Config, and
-// turning errors into messages and exit codes (0 done, 2 bad input, 1 failure while running).
+// What every Agglo app shares (README.md, "Every app"): the common options, turning them into a
+// Config, and turning errors into messages and exit codes (0 done, 2 bad input, 1 failure while
+// running).
 //
 // An app's main() is then a short recipe:
 //

@@ -1,11 +1,11 @@
 #pragma once
-// One writer per output folder (SPEC §6: a run writes into its own folder). An app takes its --out
-// folder before it writes anything there: DIR/.agglo.lock, locked with flock(2) and holding the
-// owner's pid and command line. A second writer is refused at once (InputError, exit 2) naming
-// the folder, the pid and the command that hold it. The kernel drops the lock when its process
-// ends, however it ends (SIGKILL included), so a lock never outlives its run: a file left by a
-// dead process is taken over, and the new owner says so. Readers (agglo-render, agglo-study
-// --report-only) take no lock.
+// One writer per output folder (a run writes into its own folder: README.md, "The experiment,
+// step by step"). An app takes its --out folder before it writes anything there: DIR/.agglo.lock,
+// locked with flock(2) and holding the owner's pid and command line. A second writer is refused at
+// once (InputError, exit 2) naming the folder, the pid and the command that hold it. The kernel
+// drops the lock when its process ends, however it ends (SIGKILL included), so a lock never
+// outlives its run: a file left by a dead process is taken over, and the new owner says so.
+// Readers (agglo-render, agglo-study --report-only) take no lock.
 #include <filesystem>
 #include <string>
 

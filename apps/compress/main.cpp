@@ -1,4 +1,5 @@
-// agglo-compress: the diametrical compression of one wet granule (SPEC §4.3-4.4).
+// agglo-compress: the diametrical compression of one wet granule (docs/model.md#compression and
+// #measures).
 //   agglo-compress --granule granule.xyzr --config ... --out DIR
 //   agglo-compress --resume DIR            (continues from DIR/checkpoint/, bitwise)
 // Writes run.json, series.csv, summary.json, final.xyzr, checkpoint/ and (compress.vtk_every > 0)
@@ -112,7 +113,8 @@ Picture draw_stress_strain(const std::string& out, const RunSummary& summary,
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"agglo-compress: crushes a wet granule between two platens (SPEC §4.3)"};
+  CLI::App cli{
+      "agglo-compress: crushes a wet granule between two platens (docs/model.md#compression)"};
   app::CommonOptions common;
   common.out_dir = "out/compress";
   std::string granule_file, resume_dir;

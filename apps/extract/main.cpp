@@ -1,6 +1,6 @@
-// agglo-extract: step 2 of the protocol (SPEC §4.2). Cuts from a packing the sphere, centred at
-// the packing's centre, that holds granule.particles whole particles (within 1 %), recentres it
-// on the origin at rest, and writes granule.xyzr and granule.json into --out.
+// agglo-extract: step 2 of the protocol (docs/model.md#granule-extraction). Cuts from a packing the
+// sphere, centred at the packing's centre, that holds granule.particles whole particles (within
+// 1 %), recentres it on the origin at rest, and writes granule.xyzr and granule.json into --out.
 #include <chrono>
 
 #include <fmt/format.h>
@@ -20,7 +20,8 @@
 using namespace agglo;
 
 int main(int argc, char** argv) {
-  CLI::App cli{"agglo-extract: cuts a spherical granule from a packing (SPEC §4.2)"};
+  CLI::App cli{
+      "agglo-extract: cuts a spherical granule from a packing (docs/model.md#granule-extraction)"};
   app::CommonOptions common;
   common.out_dir = "out/granule";
   std::string input;

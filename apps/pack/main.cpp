@@ -1,9 +1,9 @@
-// agglo-pack: step 1 of the protocol (SPEC §4.1). Draws pack.particles diameters uniform in volume
-// fraction, places them by random sequential addition at pack.packing_fraction_start, compacts
-// them isotropically with six frictionless walls under a pressure servo to pack.pressure (cohesion
-// off, friction pack.friction) until at rest, and writes packing.xyzr and pack.json into --out.
-// The method, its constants and thresholds: core/include/agglo/experiments/packing.hpp and
-// box_servo.hpp.
+// agglo-pack: step 1 of the protocol (docs/model.md#packing). Draws pack.particles diameters
+// uniform in volume fraction, places them by random sequential addition at
+// pack.packing_fraction_start, compacts them isotropically with six frictionless walls under a
+// pressure servo to pack.pressure (cohesion off, friction pack.friction) until at rest, and writes
+// packing.xyzr and pack.json into --out. The method, its constants and thresholds:
+// core/include/agglo/experiments/packing.hpp and box_servo.hpp.
 #include <chrono>
 #include <cmath>
 
@@ -96,7 +96,7 @@ nlohmann::json pack_report(const Config& config, const PackResult& r, int thread
 int main(int argc, char** argv) {
   CLI::App cli{
       "agglo-pack: a dense packing of spheres in a box, compacted by six walls to a pressure "
-      "(SPEC §4.1); writes packing.xyzr and pack.json"};
+      "(docs/model.md#packing); writes packing.xyzr and pack.json"};
   app::CommonOptions common;
   common.out_dir = "out/pack";
   app::add_common_options(cli, common);

@@ -242,7 +242,7 @@ Frame load_frame(const std::string& input, std::optional<std::size_t> frame) {
     if (!f.strain) f.strain = field_value(d, "strain");
   }
   if (!f.strain && f.platens && !paths.first_platens.empty()) {
-    // SPEC §4: eps = -ln(1 + dh/h0) = ln(h0/h), from the gap between facing platens.
+    // docs/model.md#strain: eps = -ln(1 + dh/h0) = ln(h0/h), from the gap between facing platens.
     const auto h0 = platen_gap(read_polydata(paths.first_platens));
     const auto h = platen_gap(f.platens);
     if (h0 && h && *h0 > 0 && *h > 0) f.strain = std::log(*h0 / *h);

@@ -1,4 +1,4 @@
-// agglo-run: one parameter point from scratch, pack -> extract -> compress (SPEC §4), into
+// agglo-run: one parameter point from scratch, pack -> extract -> compress (docs/model.md), into
 //   DIR/pack/      packing.xyzr, pack.json
 //   DIR/granule/   granule.xyzr, granule.json
 //   DIR/compress/  run.json, series.csv, summary.json, final.xyzr, checkpoint/
@@ -72,7 +72,8 @@ Config pack_keys(const Config& c) {
   k.contact = c.contact;
   // agglo-pack compacts with pack.friction in place of contact.friction
   // (core/src/experiments/packing.cpp), so the particle friction is no input of the packing: the
-  // points of a study that differ only in friction then share one packing and granule (SPEC §4.5).
+  // points of a study that differ only in friction then share one packing and granule
+  // (docs/model.md#studies).
   k.contact.friction = ContactConfig{}.friction;
   // The packing's dashpots are the damping law's, zeta included; the other laws' parameters are
   // not its inputs (it compacts with the paper's springs and no bridge).
@@ -163,7 +164,7 @@ void print_outcome(const fs::path& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"agglo-run: pack, extract and compress one parameter point (SPEC §4)"};
+  CLI::App cli{"agglo-run: pack, extract and compress one parameter point (docs/model.md)"};
   app::CommonOptions common;
   common.out_dir = "out/run";
   app::add_common_options(cli, common);

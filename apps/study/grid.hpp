@@ -1,7 +1,7 @@
 #pragma once
-// The grid of a parameter study (SPEC §4.5): friction x size ratio x samples, and optionally x
-// liquid amounts (study.liquid) x variants (study.variants), each point one agglo-run in
-// DIR/runs/sr<size_ratio>/s<sample>/[<liquid>/][<variant>/]mu<friction>/: vr0.018 for
+// The grid of a parameter study (docs/model.md#studies): friction x size ratio x samples, and
+// optionally x liquid amounts (study.liquid) x variants (study.variants), each point one agglo-run
+// in DIR/runs/sr<size_ratio>/s<sample>/[<liquid>/][<variant>/]mu<friction>/: vr0.018 for
 // "volume_ratio=0.018", dd0.1 for "debonding_distance=0.1"; base for the configuration itself,
 // spring_safety0.05 for "run.spring_safety=0.05", damping_ratio0.2+spring_safety0.2 for
 // "contact.damping_ratio=0.2 run.spring_safety=0.2", damping-capped_per_mode for

@@ -1,4 +1,4 @@
-// agglo-study: the paper's parameter study (SPEC §4.5) in one command.
+// agglo-study: the paper's parameter study (docs/model.md#studies) in one command.
 //   agglo-study --config data/presets/quick.toml --out DIR
 // Runs the grid [study] friction x size_ratio x samples (x study.liquid amounts x study.variants:
 // grid.hpp), each point an agglo-run into
@@ -95,8 +95,8 @@ StudyResults write_results(const fs::path& out, const Config& config, const Grid
 
 int main(int argc, char** argv) {
   CLI::App cli{
-      "agglo-study: the parameter study of SPEC §4.5 (friction x size ratio x samples), its "
-      "tables, figures and report"};
+      "agglo-study: the paper's parameter study (friction x size ratio x samples, "
+      "docs/model.md#studies), its tables, figures and report"};
   app::CommonOptions common;
   common.out_dir = "out/study";
   app::add_common_options(cli, common);

@@ -70,8 +70,8 @@ std::string conventions_section(const Grid& grid, const std::vector<GridPoint>& 
   std::string md =
       "## Under each convention the paper leaves open\n\nThe same runs, σ_p/σ_c normalised by "
       "the number mean (Σr/N) or the volume mean (Σr⁴/Σr³) of the radius, and Z of all bonds or "
-      "without the particles with fewer than two (SPEC §4.4). Under each verdict, the "
-      "first numbers that decide it.\n\n| trend |";
+      "without the particles with fewer than two (docs/model.md#coordination-numbers). Under each "
+      "verdict, the first numbers that decide it.\n\n| trend |";
   for (const TrendFields& f : all)
     md += fmt::format(" `{}`, `{}` |", f.stress_ratio, f.wet_coordination);
   md += "\n|---|";
@@ -99,7 +99,7 @@ std::string report_markdown(const ReportInput& in) {
   std::string md =
       "# Agglo study: strength of wet agglomerates against friction and size ratio\n\n";
   md += fmt::format(
-      "The parameter study of SPEC §4.5 (Vo et al.): size ratios {}, frictions {}, {} "
+      "The parameter study of Vo et al. (docs/model.md#studies): size ratios {}, frictions {}, {} "
       "sample(s) each — {} runs, {} finished, {} failed or not run. One packing and granule per "
       "(size ratio, sample), shared by every friction; each run's folder is `runs/<size "
       "ratio>/<sample>/<friction>/` (its `study_point.toml` holds its whole configuration, "
@@ -119,7 +119,7 @@ std::string report_markdown(const ReportInput& in) {
       "min.\n\n",
       seconds / 60.0);
 
-  md += "## Trends of SPEC §5\n\n| trend | verdict |\n|---|---|\n";
+  md += "## The paper's trends\n\n| trend | verdict |\n|---|---|\n";
   for (const Trend& t : *in.trends)
     md += fmt::format("| {} | **{}** |\n", t.claim, to_string(t.verdict));
   md += "\n";
@@ -206,7 +206,7 @@ std::string liquid_report_markdown(const Config& config, const Grid& grid,
   md += "\n";
 
   md +=
-      "## Each trend under each amount and convention\n\nRows: a trend of SPEC §5 under one "
+      "## Each trend under each amount and convention\n\nRows: a trend of the paper under one "
       "mean radius (`peak_stress_ratio_number` or `_volume`) and one Z (all bonds, or "
       "`_without_rattlers`); columns: the liquid amounts. Each cell: the verdict and the first "
       "numbers that decide it. The criteria are in each amount's report.\n\n| trend | "

@@ -1,7 +1,8 @@
 #pragma once
-// DIR/report.md: what was run, the table of grid points, the pictures and the trends of SPEC §5
-// with their criteria and the numbers that decide them. A pure function of the runs' results (no
-// clock, no host names), so rerunning a finished study writes the same report.
+// DIR/report.md: what was run, the table of grid points, the pictures and the paper's trends
+// (docs/reproduction.md) with their criteria and the numbers that decide them. A pure function of
+// the runs' results (no clock, no host names), so rerunning a finished study writes the same
+// report.
 #include <optional>
 #include <string>
 #include <vector>

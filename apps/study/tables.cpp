@@ -24,7 +24,8 @@ std::vector<std::string> split(const std::string& line) {
   return cells;
 }
 
-// The two columns the study plots, by name (series.csv names its columns, SPEC §7).
+// The two columns the study plots, by name (series.csv names its columns: README.md, "The
+// experiment, step by step").
 void read_series(const fs::path& path, RunRecord& run) {
   std::ifstream in(path);
   std::string line;

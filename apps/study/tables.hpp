@@ -39,10 +39,11 @@ struct Stat {
 };
 Stat statistics(const std::vector<double>& values);
 
-// The summary fields aggregated per grid point: the four of SPEC §4.5 first, then two that the
-// report uses (the peak in Pa, for SPEC §5's wording, and the contact coordination), then the
-// same under both mean radii and Z without rattlers (the conventions of SPEC §4.4), and how
-// much liquid the granule held (SPEC §3).
+// The summary fields aggregated per grid point: the study's four (sigma_p/sigma_c, eps_p, Phi, Z;
+// docs/model.md#studies) first, then two that the report uses (the peak in Pa, for the wording of
+// the paper's findings in docs/reproduction.md, and the contact coordination), then the same under
+// both mean radii and Z without rattlers (the conventions of docs/model.md#measures), and how much
+// liquid the granule held (docs/model.md#how-much-liquid).
 inline constexpr std::array<const char*, 12> kAggregated = {
     "peak_stress_ratio",
     "peak_strain",

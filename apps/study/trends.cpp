@@ -95,9 +95,9 @@ Trend peak_trend(const std::vector<RunRecord>& runs) {
       "sudden rupture).";
   t.criterion = fmt::format(
       "every run: summary.json has peak_found (an interior maximum of the smoothed σ_zz, "
-      "SPEC §4.4); and, on σ_zz/σ_c averaged over a centred strain window of {}, the mean of "
-      "the last {} of strain lies at least {} below the maximum, and after the maximum the curve "
-      "never falls by more than {} of it within a strain of {}",
+      "docs/model.md#the-peak); and, on σ_zz/σ_c averaged over a centred strain window of {}, the "
+      "mean of the last {} of strain lies at least {} below the maximum, and after the maximum the "
+      "curve never falls by more than {} of it within a strain of {}",
       kSmoothStrain, kSmoothStrain, pct(kMinDrop), pct(kMaxSuddenFall), kSuddenStrain);
   int checked = 0, good = 0, found = 0;
   double min_drop = INFINITY, max_fall = 0;

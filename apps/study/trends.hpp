@@ -1,7 +1,7 @@
 #pragma once
-// The paper's trends (SPEC §5), each turned into an explicit test on the study's numbers. The
-// criteria are ours (the paper states the trends in words); they are written out in report.md
-// beside each verdict, and every threshold is a named constant in trends.cpp.
+// The paper's trends (docs/reproduction.md), each turned into an explicit test on the study's
+// numbers. The criteria are ours (the paper states the trends in words); they are written out in
+// report.md beside each verdict, and every threshold is a named constant in trends.cpp.
 #include <string>
 #include <vector>
 
@@ -14,7 +14,7 @@ namespace agglo::study {
 struct Trend {
   enum class Verdict { holds, fails, unchecked };
   std::string id;         // "peak", "friction", ...
-  std::string claim;      // SPEC §5's sentence
+  std::string claim;      // the paper's sentence
   std::string criterion;  // how it is decided here
   Verdict verdict = Verdict::unchecked;
   std::vector<std::string> numbers;  // the numbers that decide it, one line each
@@ -28,7 +28,7 @@ struct TrendFields {
   const char* wet_coordination = "wet_coordination";
 };
 
-// Every trend of SPEC §5 under the configured conventions (peak_stress_ratio, Z of all bonds).
+// Every trend of the paper under the configured conventions (peak_stress_ratio, Z of all bonds).
 std::vector<Trend> check_trends(const Grid& grid, const std::vector<GridPoint>& points,
                                 const std::vector<RunRecord>& runs);
 

@@ -72,8 +72,8 @@ struct ChunkScratch {
 //
 // Branch-free: every pair runs the contact arithmetic and the pairs apart (a third or more of
 // the list) select zeros, so the loops vectorise. Each select keeps the bits of the branchy form
-// (a pair apart has no spring, no dashpot and no friction: SPEC §2); a division or a root of a
-// lane that is then thrown away may give inf or NaN, never a trap.
+// (a pair apart has no spring, no dashpot and no friction: docs/model.md#contact-forces); a
+// division or a root of a lane that is then thrown away may give inf or NaN, never a trap.
 //
 // Normal and Tangential are the contact laws (laws/contact.hpp); their per-pair constants are
 // read only where a law has them (the arrays are empty otherwise).
@@ -92,7 +92,8 @@ AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
     double* __restrict normal, double* __restrict capillary, double* __restrict gap,
     std::int64_t* __restrict sliding, double k_n, double k_t, double friction, double spring_dt) {
   ChunkScratch s;
-  // Pass 1: n, h and the velocity of j relative to i at the contact point (SPEC §1).
+  // Pass 1: n, h and the velocity of j relative to i at the contact point
+  // (docs/model.md#contact-geometry).
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t q = begin + k;
     const int i = first[q], j = second[q];

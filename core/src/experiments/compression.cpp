@@ -60,8 +60,8 @@ std::string series_line(const SeriesRow& r) {
 CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : config_(config) {
   if (config.compress.wet_platens)
     throw InputError(
-        "compress.wet_platens = true: wet platens are not supported yet (the platens are dry, SPEC "
-        "§3); set it to false");
+        "compress.wet_platens = true: wet platens are not supported yet (the platens are dry, "
+        "docs/model.md#liquid); set it to false");
   if (granule.size() < 2) throw InputError("the granule needs at least 2 particles");
   for (std::size_t i = 0; i < granule.size(); ++i) {
     granule.set_velocity(i, {});
@@ -194,8 +194,8 @@ void CompressionTest::start_loading() {
   if (config_.compress.platen_speed) {
     platen_speed_ = *config_.compress.platen_speed;
   } else {
-    // I = strain rate <d> sqrt(rho / sigma_c) (SPEC §4.3), strain rate = v_p / h_0, on the
-    // number mean whichever mean normalises the stress (measure.mean_radius changes no run).
+    // I = strain rate <d> sqrt(rho / sigma_c) (docs/model.md#compression), strain rate = v_p / h_0,
+    // on the number mean whichever mean normalises the stress (measure.mean_radius changes no run).
     const double rate =
         config_.compress.inertial_number /
         (2.0 * mean_radius_ * std::sqrt(config_.particles.density / sigma_c_number_));
@@ -227,8 +227,8 @@ void CompressionTest::start_loading() {
 }
 
 void CompressionTest::record_row() {
-  // Every row's liquid audit counts towards the run's maximum (SPEC §3: checked every output
-  // interval in release builds, every step in debug ones).
+  // Every row's liquid audit counts towards the run's maximum (docs/model.md#how-it-is-shared-out:
+  // checked every output interval in release builds, every step in debug ones).
   if (LiquidBonds* l = sim_->liquid()) l->audit(*sim_);
   series_.push_back(measure());
 }

@@ -81,7 +81,8 @@ GranuleFit granule_fit(std::size_t granule_particles, std::size_t packing_partic
                        double size_ratio) {
   const double volume = mean_particle_volume(d_max, size_ratio);
   const double d_min = d_max / size_ratio;
-  const double shell = (d_min + d_max) / 4.0;  // the volume-mean radius (SPEC §4.4)
+  // The volume-mean radius (docs/model.md#reference-stress).
+  const double shell = (d_min + d_max) / 4.0;
   GranuleFit f;
   f.granule_radius = std::cbrt(3.0 * static_cast<double>(granule_particles) * volume /
                                (4.0 * std::numbers::pi * kCorePackingFraction)) +

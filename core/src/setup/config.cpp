@@ -300,8 +300,9 @@ std::string to_toml(const Config& config) {
 std::string config_reference() {
   std::string out =
       "# Configuration keys\n\n"
-      "Every key Agglo reads (SPEC §7): its default, the values it takes and what it is. SI "
-      "units.\nGenerated from the schema in `core/src/setup/config_schema.cpp`, where every "
+      "Every key Agglo reads: its default, the values it takes and what it is (the model behind "
+      "them: [model.md](model.md)). SI units.\nGenerated from the schema in "
+      "`core/src/setup/config_schema.cpp`, where every "
       "default and check is written\nonce, by `agglo-run --config-reference > docs/config.md`; a "
       "test "
       "(`ConfigReference.DocsConfigMdIsCurrent`)\nfails when this file falls behind it. A "

@@ -274,7 +274,8 @@ std::vector<Section> make_schema() {
        {doc(real_key("d_max", &C::particles, &ParticlesConfig::d_max, positive, "m"),
             "largest particle diameter d_max (Table 1: 10 µm)"),
         doc(real_key("size_ratio", &C::particles, &ParticlesConfig::size_ratio, at_least_one, ""),
-            "d_max / d_min; diameters uniform in volume fraction between them (SPEC §4)"),
+            "d_max / d_min; diameters uniform in volume fraction between them "
+            "([model](model.md#packing))"),
         doc(real_key("density", &C::particles, &ParticlesConfig::density, positive, "kg/m^3"),
             "solid density")}},
       {"contact",
@@ -290,14 +291,15 @@ std::vector<Section> make_schema() {
             "Coulomb friction mu between particles"),
         doc(recorded_at_default(
                 law_key<DampingLaws>("damping", &C::contact, &ContactConfig::damping)),
-            "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there (SPEC §2); "
+            "the dashpots: Table 1's gamma, 2 zeta sqrt(k m*), or gamma capped there "
+            "([model](model.md#time-step-and-stability)); "
             "under Hertz or Mindlin k is their stiffness at an overlap of 1 % of R*"),
         // zeta, the damping laws' own (laws/damping.hpp), where it stood before laws owned it:
         // the stage records of runs under Hertz (contact.normal written) keep matching.
         law_parameter_key(kDampingRatio),
         doc(law_key<NormalLaws>("normal", &C::contact, &ContactConfig::normal),
-            "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; SPEC "
-            "§2, \"Other laws\")"),
+            "the normal elastic force: the paper's linear spring k_n, or Hertz's (E, nu; "
+            "[model](model.md#other-laws-beside-the-papers))"),
         doc(law_key<TangentialLaws>("tangential", &C::contact, &ContactConfig::tangential),
             "the tangential stiffness: the paper's constant k_t, or Mindlin's 8 G* a")}},
       {"capillary",
@@ -315,7 +317,7 @@ std::vector<Section> make_schema() {
             "theta: the rupture distance (eq. 3) and cos(theta) of the force")}},
       {"liquid",
        {doc(choice_key("amount", &C::liquid, &LiquidConfig::amount, amount_choices),
-            "how the total liquid V_L is given (SPEC §3)"),
+            "how the total liquid V_L is given ([model](model.md#how-much-liquid))"),
         doc(volume_ratio_key(), "V_L over the granule's solid volume"),
         doc(optional_real_key("debonding_distance", &C::liquid, &LiquidConfig::debonding_distance,
                               debonding_range, "a fraction of d_max", false),
@@ -328,7 +330,8 @@ std::vector<Section> make_schema() {
       {"measure",
        {doc(
            choice_key("mean_radius", &C::measure, &MeasureConfig::mean_radius, mean_radius_choices),
-           "the mean radius <R> of sigma_c = gamma_s / <R> in peak_stress_ratio (SPEC §4.4)")}},
+           "the mean radius <R> of sigma_c = gamma_s / <R> in peak_stress_ratio "
+           "([model](model.md#reference-stress))")}},
       {"pack",
        {doc(integer_key("particles", &C::pack, &PackConfig::particles, 2),
             "particles in the packing box"),
@@ -348,7 +351,7 @@ std::vector<Section> make_schema() {
             "speed of the top platen; \"auto\": from compress.inertial_number"),
         doc(real_key("inertial_number", &C::compress, &CompressConfig::inertial_number, positive,
                      ""),
-            "inertial number I that sets the platen speed (SPEC §4.3)"),
+            "inertial number I that sets the platen speed ([model](model.md#compression))"),
         doc(real_key("strain_max", &C::compress, &CompressConfig::strain_max,
                      Range{0.0, 1.0, true, true, "in (0, 1)"}, ""),
             "platen strain at which the test ends"),

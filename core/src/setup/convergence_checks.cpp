@@ -19,10 +19,11 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
   else if (!c.compress.platen_speed && I > kSpecInertialNumber &&
            granule_particles > kLargestGranuleLoadedFaster)
     out.push_back(fmt::format(
-        "compress.inertial_number = {} is faster than SPEC's {} on a granule of {} particles: on "
-        "the paper preset's 5000-particle granules 5e-3 read sigma_p +5.1 % (size ratio 1) and "
-        "+5.2 % (size ratio 5) above 1e-3, beyond the scatter between such granules at size "
-        "ratio 1 (docs/convergence.md); faster loading was shown harmless only up to {} particles",
+        "compress.inertial_number = {} is faster than the default {} on a granule of {} "
+        "particles: on the paper preset's 5000-particle granules 5e-3 read sigma_p +5.1 % (size "
+        "ratio 1) and +5.2 % (size ratio 5) above 1e-3, beyond the scatter between such granules "
+        "at size ratio 1 (docs/convergence.md); faster loading was shown harmless only up to {} "
+        "particles",
         I, kSpecInertialNumber, granule_particles, kLargestGranuleLoadedFaster));
   // Mass-scaled spheres run at 0.8 x their own damping limit whatever the step.
   if (!limits.automatic && !limits.mass_scaling &&

@@ -70,8 +70,9 @@ CompressionSteps compression_steps(const Config& config) {
   out.dt = out.limits.dt;
   out.relax_steps = std::ceil(config.compress.relax_time / out.dt);
 
-  // Strain rate: of the inertial number through sigma_c = gamma_s / <R> (SPEC §4.3), or the
-  // platen speed over the expected diameter of the granule (its packing fraction about 0.62).
+  // Strain rate: of the inertial number through sigma_c = gamma_s / <R>
+  // (docs/model.md#compression), or the platen speed over the expected diameter of the granule
+  // (its packing fraction about 0.62).
   double rate = 0.0;
   if (config.compress.platen_speed) {
     const double solid = config.granule.particles * mean_particle_volume(d_max, ratio);

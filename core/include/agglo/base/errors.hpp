@@ -1,5 +1,6 @@
 #pragma once
-// The two kinds of failure an Agglo user can meet, and the exit codes of SPEC §7 they map to.
+// The two kinds of failure an Agglo user can meet, and the exit codes they map to (README.md,
+// "Every app").
 #include <stdexcept>
 #include <string>
 

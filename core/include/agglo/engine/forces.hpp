@@ -25,10 +25,10 @@ struct PairForces {
 };
 
 // Evaluates every pair's force at the current positions and velocities: the contact force
-// (spring, dashpots, friction) of SPEC §2, then the capillary force of each liquid bond (eq. 2-4)
-// at the gap just found. The tangential springs advance by v_t * spring_dt (dt in a step; 0 when
-// only priming the forces of a new scene). `coefficients` must be up to date with `pairs`
-// (PairCoefficients::update) and `out` sized to it.
+// (spring, dashpots, friction) of docs/model.md#contact-forces, then the capillary force of each
+// liquid bond (eq. 2-4) at the gap just found. The tangential springs advance by v_t * spring_dt
+// (dt in a step; 0 when only priming the forces of a new scene). `coefficients` must be up to date
+// with `pairs` (PairCoefficients::update) and `out` sized to it.
 void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
                          const PairCoefficients& coefficients, PairState& state,
                          const ContactParams& params, double spring_dt, PairForces& out);

@@ -13,7 +13,8 @@
 namespace agglo {
 
 struct PairCoefficients {
-  AlignedVector<double> gamma_n, gamma_t;  // dashpots of SPEC §2 for the pair's m* (N s/m)
+  // The dashpots for the pair's m* (N s/m; docs/model.md#time-step-and-stability).
+  AlignedVector<double> gamma_n, gamma_t;
   // The normal and tangential laws' constants (laws/contact.hpp), each empty when its law has
   // none (the paper's springs).
   AlignedVector<double> normal_constant, tangential_constant;

@@ -1,8 +1,8 @@
 #pragma once
-// The time-step limits of SPEC §2, computed before the first step over every pair of sizes that can
-// occur, and the choice of dt: the requested one if it is stable, else a refusal that names the
-// limit, the particle size that sets it and the ways out; or, with dt = "auto", the largest safe
-// step.
+// The time-step limits of docs/model.md#time-step-and-stability, computed before the first step
+// over every pair of sizes that can occur, and the choice of dt: the requested one if it is stable,
+// else a refusal that names the limit, the particle size that sets it and the ways out; or, with
+// dt = "auto", the largest safe step.
 //
 // Two limits:
 //  - damping: explicit integration of the dashpots is stable while dt * sum(gamma)/m < 2 for every

@@ -60,13 +60,14 @@ class Simulation {
   void set_mass_scale(std::vector<double> scale);
   const std::vector<double>& mass_scale() const { return mass_scale_; }
 
-  // A uniform body acceleration (m/s^2); none by default (SPEC §2: 1e-5 of the capillary force).
+  // A uniform body acceleration (m/s^2); none by default (docs/model.md#contact-forces: 1e-5 of the
+  // capillary force).
   void set_gravity(Vec3 gravity);
   Vec3 gravity() const { return gravity_; }
 
-  // Puts the liquid on: distributes V_L over the pairs (SPEC §3) and from then on updates the
-  // bonds after every force phase. Activation is explicit: the compression app calls it once the
-  // granule is in place.
+  // Puts the liquid on: distributes V_L over the pairs (docs/model.md#liquid) and from then on
+  // updates the bonds after every force phase. Activation is explicit: the compression app calls it
+  // once the granule is in place.
   void activate_liquid(const LiquidParams& params);
   LiquidBonds* liquid() { return liquid_.get(); }
   // The liquid update of a step (the stepper runs it after each force phase), with the widenings

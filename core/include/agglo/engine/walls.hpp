@@ -1,6 +1,7 @@
 #pragma once
 // Planar walls (platens, box walls): a plane moving with a prescribed velocity. Particles meet a
-// wall as a partner of infinite mass and radius, with the contact laws of SPEC §2 (dry: no liquid).
+// wall as a partner of infinite mass and radius, with the contact laws of
+// docs/model.md#contact-forces (dry: no liquid).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -1,6 +1,7 @@
 #pragma once
-// The pressure servo of an isotropic compaction (SPEC §4.1): six frictionless walls, two per axis,
-// closing on the particles until the mean normal stress on them equals the target pressure P.
+// The pressure servo of an isotropic compaction (docs/model.md#packing): six frictionless walls,
+// two per axis, closing on the particles until the mean normal stress on them equals the target
+// pressure P.
 //
 // The box deforms by one isotropic strain rate e (compression positive): each wall moves towards
 // the box centre at e L_a / 2, and the particles are carried along by the same homogeneous strain

@@ -1,11 +1,11 @@
 #pragma once
-// The diametrical compression test of SPEC §4.3-4.4: a granule between two planar platens, liquid
-// activated, relaxed until at rest, then the top platen driven down at constant speed to
-// compress.strain_max while the bottom one stays. Measures one series row every
+// The diametrical compression test of docs/model.md#compression and #measures: a granule between
+// two planar platens, liquid activated, relaxed until at rest, then the top platen driven down at
+// constant speed to compress.strain_max while the bottom one stays. Measures one series row every
 // compress.output_every steps. Apps drive it in chunks (advance), observe it (const accessors) and
 // checkpoint it (save/load), so the protocol lives here once.
 //
-// Decisions where SPEC is silent:
+// Decisions where the paper is silent:
 //  - Relaxed means: mean kinetic energy per particle below 1e-4 of the elastic energy of a
 //    cohesive contact at rest, (kappa <R>)^2 / (2 k_n) for the paper's spring (the normal law's
 //    energy_at_force() of kappa <R> between two spheres of <R>), checked every 100 steps;
@@ -49,7 +49,7 @@ struct SeriesRow {
   double kinetic_energy = 0;    // (J)
   double liquid_total = 0;      // sum of bonds and films (m^3)
   double liquid_audit = 0;      // its relative error
-  double packing_fraction = 0;  // inside the sphere of radius D/2 - d_max (SPEC §4.4)
+  double packing_fraction = 0;  // inside the sphere of radius D/2 - d_max (docs/model.md)
   double wet_coordination_without_rattlers = 0;  // over particles with >= 2 bonds
 };
 
@@ -92,7 +92,8 @@ class CompressionTest {
   double wall_seconds() const { return wall_seconds_; }
   const Config& config() const { return config_; }
 
-  // What run.json records about the protocol, and the summary of SPEC §7 (summary.json).
+  // What run.json records about the protocol, and the summary (summary.json, README.md "The
+  // experiment, step by step").
   nlohmann::json protocol_json() const;
   RunSummary summary() const;
 
@@ -107,7 +108,8 @@ class CompressionTest {
   void start_loading();
   void record_row();
   void derive(const Config& config);
-  // How much liquid and how it sat at activation (run.json and summary.json, SPEC §3).
+  // How much liquid and how it sat at activation (run.json and summary.json,
+  // docs/model.md#how-much-liquid).
   nlohmann::json liquid_json() const;
 
   Config config_;

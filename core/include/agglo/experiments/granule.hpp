@@ -1,7 +1,7 @@
 #pragma once
-// Step 2 of the protocol (SPEC §4.2) and the granule's own measures (SPEC §4.4): the sphere cut
-// from a packing that holds a given number of whole particles, and the packing fraction of a
-// granule away from its loose outer layer.
+// Step 2 of the protocol (docs/model.md#granule-extraction) and the granule's own measures
+// (docs/model.md#measures): the sphere cut from a packing that holds a given number of whole
+// particles, and the packing fraction of a granule away from its loose outer layer.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -19,15 +19,17 @@ double sphere_intersection_volume(double big, double small, double distance);
 // exact lens, over the sphere's volume.
 double packing_fraction_in_sphere(const ParticleStore& particles, Vec3 centre, double radius);
 
-// The granule's diameter D (SPEC §4.2-4.4), one length used everywhere: its extent along the
-// loading axis z, from the lowest to the highest particle surface, which is the initial platen
-// gap h_0 of the compression (after its relaxation) and the D of sigma_zz = 4F / (pi D^2). The
-// sphere the granule was cut with is another length (Extraction::radius, "cut_radius").
+// The granule's diameter D (docs/model.md#granule-extraction), one length used everywhere: its
+// extent along the loading axis z, from the lowest to the highest particle surface, which is the
+// initial platen gap h_0 of the compression (after its relaxation) and the D of
+// sigma_zz = 4F / (pi D^2). The sphere the granule was cut with is another length
+// (Extraction::radius, "cut_radius").
 double granule_height(const ParticleStore& particles);
 
-// The granule's measures of SPEC §4.4: the packing fraction inside the sphere of radius
-// D/2 - d_max concentric with the particles' centroid (d_max the largest diameter present), D
-// as above unless given (a compression measures in the sphere of its initial D throughout).
+// The granule's measures (docs/model.md#packing-fraction): the packing fraction inside the sphere
+// of radius D/2 - d_max concentric with the particles' centroid (d_max the largest diameter
+// present), D as above unless given (a compression measures in the sphere of its initial D
+// throughout).
 struct GranuleMeasures {
   Vec3 centre;                        // centroid of the particle centres (m)
   double diameter = 0;                // D (m)

@@ -1,8 +1,8 @@
 #pragma once
-// Step 1 of the protocol (SPEC §4.1): a dense packing of spheres in a box. Diameters drawn uniform
-// in volume fraction, placed without overlap by random sequential addition, then compacted
-// isotropically by six frictionless walls under the pressure servo of box_servo.hpp until at rest;
-// and the measures of its core (away from the walls).
+// Step 1 of the protocol (docs/model.md#packing): a dense packing of spheres in a box. Diameters
+// drawn uniform in volume fraction, placed without overlap by random sequential addition, then
+// compacted isotropically by six frictionless walls under the pressure servo of box_servo.hpp until
+// at rest; and the measures of its core (away from the walls).
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -20,7 +20,7 @@
 
 namespace agglo {
 
-// n diameters (m) by the sampler of SPEC §4.1 (diameter_from_uniform), in draw order.
+// n diameters (m) by the sampler of docs/model.md#packing (diameter_from_uniform), in draw order.
 std::vector<double> sample_diameters(std::size_t n, double d_min, double d_max, Random& rng);
 
 struct Placement {
@@ -53,8 +53,8 @@ struct CoreMeasures {
 // its faces by the part inside (sphere_box_volume): counting whole the spheres centred inside is
 // biased by the layering the walls impose, by +0.05 on a 2000-sphere box with a margin of 2 d_max.
 // The coordination is over the particles centred in the region, contacts being the pairs with
-// h < 0; rattlers (fewer than 2 contacts, SPEC §4.1) are left out of it. A box not wider than
-// twice the margin has no core: both measures are then NaN.
+// h < 0; rattlers (fewer than 2 contacts, docs/model.md#packing) are left out of it. A box not
+// wider than twice the margin has no core: both measures are then NaN.
 CoreMeasures core_measures(const ParticleStore& particles, const PairList& pairs,
                            const PairForces& forces, const Box& walls, double margin);
 
@@ -130,7 +130,7 @@ struct PackTuning {
   double drag_contact_times = 0.0;
   int check_every = 100;  // steps between rest checks and progress reports
   std::uint64_t max_steps = 20'000'000;
-  // Margin of the core region, in units of the largest diameter (SPEC §4.1: 2).
+  // Margin of the core region, in units of the largest diameter (docs/model.md#packing: 2).
   double core_margin_diameters = 2.0;
 };
 

@@ -1,6 +1,6 @@
 #pragma once
-// Diameters uniform in particle volume fraction between d_min and d_max (SPEC §4.1): the number
-// density goes as d^-3, and the inverse of its cumulative distribution is
+// Diameters uniform in particle volume fraction between d_min and d_max (docs/model.md#packing):
+// the number density goes as d^-3, and the inverse of its cumulative distribution is
 // d = (d_min^-2 - u (d_min^-2 - d_max^-2))^(-1/2) for u uniform in [0, 1).
 #include <cmath>
 

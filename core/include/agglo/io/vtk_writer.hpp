@@ -1,8 +1,8 @@
 #pragma once
-// VTK frames for ParaView (SPEC §6): per frame a particles, a contacts and a platens file
-// (.vtp, written by the VTK library's XML writer, LZ4-compressed, inline binary: ParaView 5.11 on
-// Debian 12 refuses VTK's default appended mode), tied together by three .pvd collections that
-// carry the physical time.
+// VTK frames for ParaView (README.md, "Looking at the results"): per frame a particles, a contacts
+// and a platens file (.vtp, written by the VTK library's XML writer, LZ4-compressed, inline binary:
+// ParaView 5.11 on Debian 12 refuses VTK's default appended mode), tied together by three .pvd
+// collections that carry the physical time.
 //
 // Writing reads the simulation through const references only: an output call must never change a
 // trajectory. Every file is written under a temporary name and renamed, so an interrupted run
@@ -38,7 +38,8 @@ namespace agglo::io {
 
 // What a frame carries beyond the simulation's own state.
 struct FrameInfo {
-  std::optional<double> strain;  // the compression strain (SPEC §4), as field data "strain"
+  // The compression strain (docs/model.md#strain), as field data "strain".
+  std::optional<double> strain;
 };
 
 // Whether pair p belongs in a contacts file: in contact (h < 0) or held by a liquid bond at a

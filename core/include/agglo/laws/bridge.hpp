@@ -1,6 +1,6 @@
 #pragma once
-// What a capillary bridge law is to the engine (SPEC §2, "capillary"; "Other laws beside the
-// paper's"). A law is a struct with
+// What a capillary bridge law is to the engine (docs/model.md#capillary-bridges). A law is a
+// struct with
 //   name                          its value of the key capillary.law;
 //   constants(params, r_i, r_j)   the pair's BridgeConstants, worked out once a pair-list build;
 //   bond_scale(V_b, a, b)         the part of the decay that depends on the bond alone (a and b
@@ -15,8 +15,8 @@
 //                                 the scale of the capillary forces (the relaxation's criterion).
 // The force in contact (h < 0) is the constants' contact_force; beyond the rupture distance it is
 // 0. Every law ruptures at eq. 3's h_max = (1 + theta/2) V_b^(1/3) (contact_law.hpp): the liquid
-// rules of SPEC §3 rest on it, and Willett's law takes it from Lian et al. (1993), where eq. 3
-// comes from.
+// rules (docs/model.md#liquid) rest on it, and Willett's law takes it from Lian et al. (1993),
+// where eq. 3 comes from.
 //
 // The pair kernel (forces.cpp) and the scalar bridge_force() below evaluate a law with the same
 // expressions, so they give the same bits; laws are listed in bridge_laws.hpp.

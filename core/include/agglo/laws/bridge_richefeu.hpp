@@ -1,5 +1,5 @@
 #pragma once
-// The paper's bridge (SPEC §2, eq. 2-4; Richefeu, Radjai & El Youssoufi 2006):
+// The paper's bridge (eq. 2-4; Richefeu, Radjai & El Youssoufi 2006):
 //   f_c = -kappa R_g exp(-h / lambda),  R_g = sqrt(R_i R_j),
 //   lambda = c_lambda r^(-1/2) sqrt(V_b / R_h),  r = max(R_i/R_j, R_j/R_i),
 //   R_h = 2 R_i R_j / (R_i + R_j).

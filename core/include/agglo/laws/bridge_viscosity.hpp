@@ -1,7 +1,7 @@
 #pragma once
-// The bridge's viscous force (SPEC §2, "Other laws"; its parameter capillary.viscosity = eta, 0 by
-// default: the paper's model has none): Reynolds lubrication between two spheres joined by a liquid
-// bond,
+// The bridge's viscous force (docs/model.md#capillary-bridges; its parameter capillary.viscosity =
+// eta, 0 by default: the paper's model has none): Reynolds lubrication between two spheres joined
+// by a liquid bond,
 //   f_v = -6 pi eta R*^2 v_n / max(h, h_min),  R* = R_i R_j / (R_i + R_j),  h_min = 0.01 R*,
 // along n, on every bonded pair (in contact, h < h_min, it is the dashpot at h_min); v_n > 0
 // separating, so it resists both separation and approach. For equal spheres of radius R it is
@@ -23,8 +23,8 @@ inline constexpr LawParameter kBridgeViscosity{
     .allowed = ">= 0",
     .unit = "Pa s",
     .doc =
-        "eta of the bridges' lubrication force (SPEC §2, \"Other laws\"); 0: none, the paper's "
-        "model"};
+        "eta of the bridges' lubrication force ([model](model.md#capillary-bridges)); 0: none, "
+        "the paper's model"};
 
 // Not chosen from a list: on with any bridge law where eta > 0 (an extra pass of forces.cpp).
 struct BridgeViscosity {

@@ -1,6 +1,6 @@
 #pragma once
-// Willett, Adans, Johnson & Seville (Langmuir 16, 9396, 2000), the closed form of SPEC §2 "Other
-// laws":
+// Willett, Adans, Johnson & Seville (Langmuir 16, 9396, 2000), the closed form of
+// docs/model.md#capillary-bridges:
 //   f_c = -2 pi gamma_s cos(theta) R_h / (1 + 1.05 S + 2.5 S^2),  S = h sqrt(R_h / V_b),
 //   R_h = 2 R_i R_j / (R_i + R_j); -2 pi gamma_s cos(theta) R_h in contact.
 // Rupture at eq. 3's h_max (Lian et al. 1993), as every law (bridge.hpp).

@@ -1,8 +1,8 @@
 #pragma once
-// What a normal and a tangential contact law are to the engine (SPEC §2, eq. 1 and 5; "Other laws
-// beside the paper's"). Both act only in contact (h < 0, an overlap of depth -h); the Coulomb
-// test and the spring's history are the engine's, shared by every law, and the dashpots are the
-// damping law's (damping.hpp).
+// What a normal and a tangential contact law are to the engine (eq. 1 and 5;
+// docs/model.md#other-laws-beside-the-papers). Both act only in contact (h < 0, an overlap of
+// depth -h); the Coulomb test and the spring's history are the engine's, shared by every law, and
+// the dashpots are the damping law's (damping.hpp).
 //
 // A normal law (contact.normal) is a struct with
 //   name                                its value of the key;
@@ -54,8 +54,8 @@ Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius)
 
 // A contact's dashpots under its damping law (contact.damping, damping_laws.hpp) with the laws'
 // reference_stiffness(): the paper's springs give k_n and k_t, so their dashpots are those of
-// SPEC §2 bit for bit. The damping law is chosen here, by its index (with_law): called per pair at
-// list builds and per wall contact, never in the pair loop.
+// docs/model.md#time-step-and-stability bit for bit. The damping law is chosen here, by its index
+// (with_law): called per pair at list builds and per wall contact, never in the pair loop.
 template <class Normal, class Tangential>
 Dashpots contact_dashpots(const ContactParams& c, double effective_radius, double effective_mass) {
   const Stiffnesses k = reference_stiffness<Normal, Tangential>(c, effective_radius);

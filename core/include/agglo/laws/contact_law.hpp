@@ -1,12 +1,12 @@
 #pragma once
-// The force laws of SPEC §2 as pure functions: no state, no threads. The pair and wall kernels call
-// these, and the unit tests check them against the equations evaluated by hand. The capillary
-// bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written with an explicit
-// decay length and rupture distance stay here, for the tests.
+// The force laws of docs/model.md#contact-forces as pure functions: no state, no threads. The pair
+// and wall kernels call these, and the unit tests check them against the equations evaluated by
+// hand. The capillary bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written
+// with an explicit decay length and rupture distance stay here, for the tests.
 //
-// Sign conventions (SPEC §1-2): h is the signed gap (h < 0 is an overlap of depth -h); n points
-// from i to j; a positive normal force is repulsive; the force on j is f_n n + f_t, the force on i
-// its opposite.
+// Sign conventions (docs/model.md#contact-geometry and #contact-forces): h is the signed gap
+// (h < 0 is an overlap of depth -h); n points from i to j; a positive normal force is repulsive;
+// the force on j is f_n n + f_t, the force on i its opposite.
 #include <algorithm>
 #include <cmath>
 
@@ -57,7 +57,8 @@ inline bool within_rupture_distance(double h, double bond_volume, double contact
   return g * g * g <= bond_volume;
 }
 
-// Strictly below the rupture distance, h < h_max(V_b): the uniform rule's test (SPEC §3).
+// Strictly below the rupture distance, h < h_max(V_b): the uniform rule's test
+// (docs/model.md#how-it-is-shared-out).
 inline bool below_rupture_distance(double h, double bond_volume, double contact_angle) {
   if (h <= 0.0) return true;
   const double g = h / (1.0 + 0.5 * contact_angle);

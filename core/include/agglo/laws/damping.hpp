@@ -1,7 +1,7 @@
 #pragma once
-// What a damping law is to the engine (contact.damping; SPEC §2): it sets the normal and the
-// tangential dashpot of a contact, gamma_n and gamma_t of eq. 1 and 5, once a pair-list build for
-// every pair (pair_coefficients.cpp), and at every step for a wall contact.
+// What a damping law is to the engine (contact.damping; docs/model.md#time-step-and-stability): it
+// sets the normal and the tangential dashpot of a contact, gamma_n and gamma_t of eq. 1 and 5, once
+// a pair-list build for every pair (pair_coefficients.cpp), and at every step for a wall contact.
 //
 // A damping law is a struct with
 //   name                       its value of the key;

@@ -1,6 +1,6 @@
 #pragma once
-// Hertz's normal force between elastic spheres of one material (SPEC §2, "Other laws"; as LAMMPS's
-// pair_style granular hertz/material):
+// Hertz's normal force between elastic spheres of one material
+// (docs/model.md#other-laws-beside-the-papers; as LAMMPS's pair_style granular hertz/material):
 //   f_e = (4/3) E* a delta,  a = sqrt(R* delta),  delta = -h,  E* = E / (2 (1 - nu^2)),
 // so f_e = K delta^(3/2) with the pair's constant K = (4/3) E* sqrt(R*). Its parameters: E and nu
 // (laws/elastic_material.hpp: contact.youngs_modulus, contact.poisson_ratio).

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's normal spring (SPEC §2, eq. 1): f_e = k_n (-h). Key: contact.k_n.
+// The paper's normal spring (eq. 1): f_e = k_n (-h). Key: contact.k_n.
 #include <string_view>
 
 #include "agglo/engine/contact_params.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's tangential spring (SPEC §2, eq. 5): a constant k_t. Key: contact.k_t.
+// The paper's tangential spring (eq. 5): a constant k_t. Key: contact.k_t.
 #include <string_view>
 
 #include "agglo/engine/contact_params.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// Mindlin's tangential stiffness of a Hertz contact (SPEC §2, "Other laws"; as LAMMPS's
-// pair_style granular tangential mindlin): k_t = 8 G* a, a = sqrt(R* delta),
+// Mindlin's tangential stiffness of a Hertz contact (docs/model.md#other-laws-beside-the-papers;
+// as LAMMPS's pair_style granular tangential mindlin): k_t = 8 G* a, a = sqrt(R* delta),
 // G* = E / (4 (2 - nu) (1 + nu)) for two bodies of one material; the pair's constant is
 // 8 G* sqrt(R*). The spring's history and the Coulomb test are eq. 5's. Its parameters: E and nu
 // (laws/elastic_material.hpp), as Hertz's.

@@ -1,6 +1,6 @@
 #pragma once
-// Liquid bonds (SPEC §3): which pairs hold a capillary bridge and how much liquid each holds, in
-// the two modes "uniform" and "local", with the exact volume audit
+// Liquid bonds (docs/model.md#liquid): which pairs hold a capillary bridge and how much liquid each
+// holds, in the two modes "uniform" and "local", with the exact volume audit
 //   sum of bond volumes + sum of free liquid on particles = V_L.
 //
 // The bond volumes live in the pair state (PairState::bond_volume), so they travel with the pairs
@@ -40,15 +40,15 @@ struct LiquidCounters {
   std::uint64_t formed = 0;     // bonds formed since activation
   std::uint64_t broken = 0;     // bonds broken since activation
   double wet_coordination = 0;  // 2 bonds / particles
-  // over the particles with at least two bonds (rattlers out, SPEC §4.4)
+  // over the particles with at least two bonds (rattlers out, docs/model.md#coordination-numbers)
   double wet_coordination_without_rattlers = 0;
   double contact_coordination = 0;  // 2 contacts / particles
 };
 
-// The uniform fixed point (SPEC §3) on gaps sorted ascending: the largest N such that the N
-// smallest gaps are all < h_max(V_L / N). Returns N (0 when no gap qualifies). Pairs at equal
-// gaps are taken in pair-key order (the sort is by gap, then pair index), so a tie that the
-// rule splits is split the same way on any thread count.
+// The uniform fixed point (docs/model.md#how-it-is-shared-out) on gaps sorted ascending: the
+// largest N such that the N smallest gaps are all < h_max(V_L / N). Returns N (0 when no gap
+// qualifies). Pairs at equal gaps are taken in pair-key order (the sort is by gap, then pair
+// index), so a tie that the rule splits is split the same way on any thread count.
 std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double total_volume,
                                double contact_angle);
 
@@ -64,10 +64,10 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
                                   double contact_angle, double centre, double width,
                                   std::vector<int>& window);
 
-// V_L for liquid.amount = "debonding_distance" (SPEC §3): the volume that makes the uniform
-// rule's rupture distance equal `distance` (m) on the current state, N_b (distance / (1 +
-// theta/2))^3 with N_b the pairs whose gap is below `distance`. Widens the pair list to cover
-// `distance` first (a rebuild, no step), so every such pair is counted.
+// V_L for liquid.amount = "debonding_distance" (docs/model.md#how-much-liquid): the volume that
+// makes the uniform rule's rupture distance equal `distance` (m) on the current state, N_b
+// (distance / (1 + theta/2))^3 with N_b the pairs whose gap is below `distance`. Widens the pair
+// list to cover `distance` first (a rebuild, no step), so every such pair is counted.
 double liquid_volume_for_rupture_distance(Simulation& sim, double distance, double contact_angle);
 
 // The bonds' liquid against the pendular regime, in which each bridge is a separate ring around

@@ -19,9 +19,9 @@ Vec3 angular_momentum(const ParticleStore& particles);
 // Pairs with h < 0.
 std::size_t contact_count(const PairForces& forces);
 
-// A coordination number both ways (SPEC §4.4): links per particle over all particles, 2 L / N,
-// and over the particles with at least two links (rattlers out), sum of their links / their
-// count. `linked[p]` says whether pair p (first[p], second[p]) is a link.
+// A coordination number both ways (docs/model.md#coordination-numbers): links per particle over all
+// particles, 2 L / N, and over the particles with at least two links (rattlers out), sum of their
+// links / their count. `linked[p]` says whether pair p (first[p], second[p]) is a link.
 struct Coordination {
   double all = 0;               // 2 links / particles
   double without_rattlers = 0;  // over particles with >= 2 links (0 when there are none)

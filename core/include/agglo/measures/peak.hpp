@@ -1,6 +1,6 @@
 #pragma once
-// The peak of a stress-strain curve (SPEC §4.4): the maximum of the curve smoothed by a centred
-// moving average, reported only when it is a real interior maximum.
+// The peak of a stress-strain curve (docs/model.md#the-peak): the maximum of the curve smoothed by
+// a centred moving average, reported only when it is a real interior maximum.
 #include <cstddef>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The internal (Love-Weber) stress of SPEC §4.4, compression positive:
+// The internal (Love-Weber) stress of docs/model.md#stress, compression positive:
 //   sigma = (1/V) [ sum over pairs f (x) l  +  sum over wall contacts f_w (x) r_w ],
 // f the force on the pair's second particle, l = x_j - x_i the branch vector, f_w the force a
 // particle exerts on a wall and r_w the vector from its centre to the contact point. Every pair

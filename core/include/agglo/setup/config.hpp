@@ -1,7 +1,7 @@
 #pragma once
-// Typed parameters of a run (SPEC §7), loaded from TOML files and `--set` overrides, every key
-// validated: an unknown key, a wrong type or a value out of range is an InputError that names the
-// key, the value and what is allowed. Units are SI throughout.
+// Typed parameters of a run (docs/config.md), loaded from TOML files and `--set` overrides, every
+// key validated: an unknown key, a wrong type or a value out of range is an InputError that names
+// the key, the value and what is allowed. Units are SI throughout.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -11,14 +11,15 @@
 
 namespace agglo {
 
-// SPEC §2's spring limit dt <= 0.1 sqrt(m*/k): 31 steps a contact duration (run.spring_safety).
+// The spring limit dt <= 0.1 sqrt(m*/k) (docs/model.md#time-step-and-stability): 31 steps a contact
+// duration (run.spring_safety).
 inline constexpr double kDefaultSpringSafety = 0.1;
 
 enum class LiquidMode { uniform, local };
 enum class LiquidAmount { volume_ratio, debonding_distance };
 enum class MeanRadius { number, volume };
-// compress.mass_scaling: real masses (SPEC), or the spheres whose dashpots would bind the step made
-// just heavy enough that they do not (stability.hpp).
+// compress.mass_scaling: real masses (the paper's), or the spheres whose dashpots would bind the
+// step made just heavy enough that they do not (stability.hpp).
 enum class MassScaling { none, damping };
 
 struct ParticlesConfig {
@@ -49,9 +50,9 @@ struct CapillaryConfig {
   bool operator==(const CapillaryConfig&) const = default;
 };
 
-// How much liquid a granule holds (SPEC §3): a ratio to its solid volume, or the debonding
-// distance the uniform rule has at activation. Exactly one of the two keys is given; load_config
-// refuses both, and a debonding distance without liquid.amount = "debonding_distance".
+// How much liquid a granule holds (docs/model.md#how-much-liquid): a ratio to its solid volume, or
+// the debonding distance the uniform rule has at activation. Exactly one of the two keys is given;
+// load_config refuses both, and a debonding distance without liquid.amount = "debonding_distance".
 struct LiquidConfig {
   LiquidAmount amount = LiquidAmount::volume_ratio;
   double volume_ratio = 0.018;  // total liquid / solid volume, >= 0 (amount = volume_ratio)
@@ -62,9 +63,10 @@ struct LiquidConfig {
   bool operator==(const LiquidConfig&) const = default;
 };
 
-// Which mean radius <R> sets sigma_c = gamma_s / <R> in peak_stress_ratio and stress_ratio (SPEC
-// §4.4); both are always reported. The loading speed (the inertial number) uses the number mean
-// whichever is chosen, so the choice changes no run, only how its stress is normalised.
+// Which mean radius <R> sets sigma_c = gamma_s / <R> in peak_stress_ratio and stress_ratio
+// (docs/model.md#reference-stress); both are always reported. The loading speed (the inertial
+// number) uses the number mean whichever is chosen, so the choice changes no run, only how its
+// stress is normalised.
 struct MeasureConfig {
   MeanRadius mean_radius = MeanRadius::number;
   bool operator==(const MeasureConfig&) const = default;
@@ -99,7 +101,8 @@ struct CompressConfig {
 struct RunConfig {
   std::optional<double> dt;  // time step (s), > 0; unset means "auto"
   double dt_max = 1e-9;      // upper bound of dt = "auto" (s), > 0
-  // c of the spring limit dt <= c sqrt(m*/k) (SPEC §2), in (0, 0.5]: pi/c steps a contact.
+  // c of the spring limit dt <= c sqrt(m*/k) (docs/model.md#time-step-and-stability), in (0, 0.5]:
+  // pi/c steps a contact.
   double spring_safety = kDefaultSpringSafety;
   std::uint64_t seed = 1;         // random seed, >= 0
   int threads = 0;                // OpenMP threads, 0 = all available, >= 0

@@ -14,10 +14,10 @@ namespace agglo {
 // The fastest loading shown harmless: at I = 1e-2 the peak at size ratio 5 was the platen's
 // impact (2000-particle granules, mu = 0.4).
 inline constexpr double kFastestConvergedInertialNumber = 5e-3;
-// SPEC's loading speed (compress.inertial_number's default), and the largest granule on which a
-// faster one, up to kFastestConvergedInertialNumber, kept sigma_p within the samples' scatter: on
-// the paper preset's 5000-particle granules I = 5e-3 read sigma_p 5 % high at size ratios 1 and 5,
-// beyond the scatter between such granules at size ratio 1.
+// The default loading speed (compress.inertial_number's, docs/model.md#compression), and the
+// largest granule on which a faster one, up to kFastestConvergedInertialNumber, kept sigma_p within
+// the samples' scatter: on the paper preset's 5000-particle granules I = 5e-3 read sigma_p 5 % high
+// at size ratios 1 and 5, beyond the scatter between such granules at size ratio 1.
 inline constexpr double kSpecInertialNumber = 1e-3;
 inline constexpr std::size_t kLargestGranuleLoadedFaster = 2000;
 // The largest granule on which compress.mass_scaling = "damping" kept sigma_p within the scatter:

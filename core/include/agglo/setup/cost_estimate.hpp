@@ -27,7 +27,8 @@
 
 namespace agglo {
 
-// Number-mean diameter of the size distribution of SPEC §4.1 (m): 2 d_min d_max/(d_min + d_max).
+// Number-mean diameter of the size distribution of docs/model.md#packing (m):
+// 2 d_min d_max/(d_min + d_max).
 double number_mean_diameter(double d_max, double size_ratio);
 // Mean particle volume of the same distribution (m^3): (pi/6) <d^3>.
 double mean_particle_volume(double d_max, double size_ratio);
