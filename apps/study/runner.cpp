@@ -320,11 +320,6 @@ std::string ready_point(const Grid& grid, const fs::path& runs_dir, const Point&
   return {};
 }
 
-std::string point_config_text(const Config& config, const Point& p) {
-  return "# Written by agglo-study: the study's configuration at the point " + p.name + "\n" +
-         to_toml(point_config(config, p));
-}
-
 namespace {
 
 // A point's configuration as the comparison of finished_as_configured sees it: the threads, the
@@ -354,8 +349,10 @@ bool finished_as_configured(const fs::path& run, const Config& config, const Poi
 
 std::uintmax_t prepare_point(const fs::path& run, const Config& config, const Point& p) {
   const fs::path point_file = run / kPointConfig;
-  const std::string text = point_config_text(config, p);
-  io::write_file_atomically(point_file.string(), [&](std::ostream& s) { s << text; });
+  io::write_file_atomically(point_file.string(), [&](std::ostream& s) {
+    s << "# Written by agglo-study: the study's configuration at the point " << p.name << "\n"
+      << to_toml(point_config(config, p));
+  });
   const fs::path log = run / kRunLog;
   {
     std::ofstream header(log, std::ios::app);

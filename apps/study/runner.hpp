@@ -71,8 +71,6 @@ void share_stages(const std::filesystem::path& leader, const std::filesystem::pa
 std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
                         const Point& point);
 
-// The text prepare_point writes as the point's configuration (study_point.toml).
-std::string point_config_text(const Config& config, const Point& p);
 // Whether the point finished under this configuration: its compress/summary.json is there and its
 // study_point.toml holds the configuration the study gives it now (threads, scheduling and Slurm
 // settings aside). Such a point is not run again; this holds too for a point's records copied
