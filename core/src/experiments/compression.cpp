@@ -9,6 +9,7 @@
 #include "agglo/base/errors.hpp"
 #include "agglo/engine/cells.hpp"
 #include "agglo/experiments/granule.hpp"
+#include "agglo/experiments/wetting.hpp"
 #include "agglo/io/binary.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/contact_laws.hpp"
@@ -21,8 +22,6 @@ namespace agglo {
 namespace {
 
 constexpr std::uint32_t kProtocolTag = 0x41435033;  // "ACP3"
-constexpr std::uint64_t kRelaxCheckEvery = 100;
-constexpr double kRelaxEnergyFraction = 1e-4;
 
 double lowest_surface(const ParticleStore& p) {
   double z = INFINITY;
@@ -90,8 +89,6 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   mean_radius_ = sum_r / static_cast<double>(granule.size());
   volume_mean_radius_ = sum_r4 / sum_r3;  // as granule_measures sums it
   const double solid = agglo::liquid_volume(granule, 1.0);
-  if (config.liquid.amount == LiquidAmount::volume_ratio)
-    liquid_volume_ = config.liquid.volume_ratio * solid;  // liquid_volume's own product
   const double z_lo = lowest_surface(granule), z_hi = highest_surface(granule);
 
   const double skin = Simulation::default_skin(granule);
@@ -109,37 +106,17 @@ CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : 
   bottom_ = sim_->add_wall(bottom);
   top_ = sim_->add_wall(top);
 
-  if (config.liquid.amount == LiquidAmount::debonding_distance)
-    liquid_volume_ = liquid_volume_for_rupture_distance(
-        *sim_, *config.liquid.debonding_distance * config.particles.d_max,
-        config.capillary.contact_angle);
-  liquid_volume_ratio_ = liquid_volume_ / solid;
-  if (liquid_volume_ > 0.0) {
-    LiquidParams lp;
-    lp.mode = config.liquid.mode;
-    lp.total_volume = liquid_volume_;
-    lp.update_every = config.liquid.update_every;
-    lp.contact_angle = config.capillary.contact_angle;
-    sim_->activate_liquid(lp);
-    activation_rupture_distance_ = sim_->liquid()->longest_rupture_distance(*sim_);
-    activation_bonds_ = sim_->liquid()->counters(*sim_).bonds;
-    pendular_ = pendular_check(*sim_);
-  }
+  const Wetting wetting = wet_granule(*sim_, config, solid);
+  liquid_volume_ = wetting.liquid_volume;
+  liquid_volume_ratio_ = wetting.volume_ratio;
+  activation_rupture_distance_ = wetting.rupture_distance;
+  activation_bonds_ = wetting.bonds;
+  pendular_ = wetting.pendular;
   derive(config);
 }
 
 void CompressionTest::derive(const Config& config) {
-  // The bridge law's capillary force in contact at the mean radius sets the energy scale.
-  double force_per_radius = 0.0;
-  const ContactParams params = ContactParams::from(config);
-  with_bridge_law(params.bridge_law,
-                  [&]<class Law>(Law) { force_per_radius = Law::force_per_radius(params); });
-  const double kappa_r = force_per_radius * mean_radius_;
-  // The elastic energy of a contact between two spheres of the mean radius that carries it.
-  with_law<NormalLaws>(params.normal_law, [&]<class Normal>(Normal) {
-    relax_energy_ =
-        Normal::energy_at_force(params, 0.5 * mean_radius_, kappa_r, kRelaxEnergyFraction);
-  });
+  relax_energy_ = rest_energy_per_particle(ContactParams::from(config), mean_radius_);
   relax_steps_max_ = static_cast<std::uint64_t>(std::ceil(config.compress.relax_time / limits_.dt));
   sigma_c_number_ = config.capillary.surface_tension / mean_radius_;
   sigma_c_volume_ = config.capillary.surface_tension / volume_mean_radius_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 #include <vector>
 
 #include <fmt/format.h>
@@ -175,6 +176,14 @@ void write_particles_vtp(const std::string& path, const Simulation& sim, const F
         static_cast<vtkDataArray*>(coordination), static_cast<vtkDataArray*>(wet_coordination),
         static_cast<vtkDataArray*>(free_liquid)})
     pd->AddArray(a);
+  if (info.fragment) {
+    if (info.fragment->size() != n)
+      throw std::logic_error("write_particles_vtp: one fragment id per particle expected");
+    auto fragment = scalar_array<vtkIntArray>("fragment", n);
+    for (std::size_t i = 0; i < n; ++i)
+      fragment->SetValue(static_cast<vtkIdType>(i), (*info.fragment)[i]);
+    pd->AddArray(fragment);
+  }
   pd->SetActiveScalars("radius");
   add_field_data(data, sim, info);
   write_polydata(path, data);
@@ -308,7 +317,7 @@ FrameWriter::FrameWriter(std::string dir, FrameWriterOptions options)
       half_size_(options.platen_half_size),
       particles_(dir_ + "/particles.pvd"),
       contacts_(dir_ + "/contacts.pvd"),
-      platens_(dir_ + "/platens.pvd") {
+      platens_(dir_ + "/" + options.walls + ".pvd") {
   if (!(half_size_ >= 0.0) || !std::isfinite(half_size_))
     throw InputError(fmt::format("VTK frames: platen half size {} must be >= 0", half_size_));
   std::error_code ec;
@@ -342,7 +351,7 @@ std::size_t FrameWriter::write(const Simulation& sim, const FrameInfo& info) {
   if (half_size_ == 0.0) half_size_ = default_platen_half_size(sim.particles());
   const std::string particles = frame_name("particles", index);
   const std::string contacts = frame_name("contacts", index);
-  const std::string platens = frame_name("platens", index);
+  const std::string platens = frame_name(options_.walls, index);
   write_particles_vtp(dir_ + "/" + particles, sim, info);
   write_contacts_vtp(dir_ + "/" + contacts, sim, info);
   write_platens_vtp(dir_ + "/" + platens, sim, half_size_, info);

@@ -287,12 +287,14 @@ std::string to_toml(const Config& config) {
   std::string out =
       "# Agglo configuration: every key of SPEC §7 with its resolved value (SI units).\n";
   for (const auto& section : schema()) {
-    out += fmt::format("\n[{}]\n", section.name);
+    std::string keys;
     for (const auto& key : section.keys) {
       const auto value = key.write(config);
       if (value && !(key.omitted_at_default && value == key.write(Config{})))
-        out += fmt::format("{} = {}\n", key.name, *value);
+        keys += fmt::format("{} = {}\n", key.name, *value);
     }
+    if (keys.empty() && section.omitted_when_empty) continue;
+    out += fmt::format("\n[{}]\n{}", section.name, keys);
   }
   return out;
 }

@@ -372,6 +372,37 @@ std::vector<Section> make_schema() {
             "\"none\": real masses; \"damping\": the spheres whose dashpots would bind the step "
             "made just heavy enough that they do not, and dt = \"auto\" set by the springs "
             "(forces keep the real masses)")}},
+      {"impact",
+       {doc(omitted_at_default(
+                real_key("velocity", &C::impact, &ImpactConfig::velocity, positive, "m/s")),
+            "launch speed of every particle towards the wall ([model](model.md#impact-test))"),
+        doc(omitted_at_default(real_key("angle", &C::impact, &ImpactConfig::angle,
+                                        Range{0.0, 85.0, false, false, "in [0, 85]"}, "degrees")),
+            "angle of the launch velocity from the wall's normal; 0: normal impact"),
+        doc(omitted_at_default(
+                optional_real_key("gap", &C::impact, &ImpactConfig::gap, positive, "m", false)),
+            "distance from the granule's lowest surface to the wall at launch; \"auto\": "
+            "0.5 d_max"),
+        doc(omitted_at_default(optional_real_key("wall_friction", &C::impact,
+                                                 &ImpactConfig::wall_friction, non_negative, "",
+                                                 false)),
+            "the wall's friction; \"auto\": the particle friction"),
+        allowing(
+            doc(omitted_at_default(boolean_key("wet_wall", &C::impact, &ImpactConfig::wet_wall)),
+                "liquid bridges to the wall (not supported: the wall is dry)"),
+            "false (true is read, then refused by agglo-impact)"),
+        doc(omitted_at_default(optional_real_key(
+                "duration_max", &C::impact, &ImpactConfig::duration_max, positive, "s", false)),
+            "longest impact; \"auto\": 50 D/v"),
+        doc(omitted_at_default(optional_real_key("quiet_time", &C::impact,
+                                                 &ImpactConfig::quiet_time, positive, "s", false)),
+            "how long nothing may change before the run ends; \"auto\": 20 D/v"),
+        doc(omitted_at_default(
+                integer_key("output_every", &C::impact, &ImpactConfig::output_every, 1)),
+            "steps between rows of series.csv (and checks of the end)"),
+        doc(omitted_at_default(integer_key("vtk_every", &C::impact, &ImpactConfig::vtk_every, 0)),
+            "steps between VTK frames; 0: the launch and the end only")},
+       true},
       {"run",
        {doc(optional_real_key("dt", &C::run, &RunConfig::dt, positive, "s", true),
             "time step; \"auto\": the largest the stability limits allow, at most run.dt_max"),

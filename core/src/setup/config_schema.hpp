@@ -32,6 +32,9 @@ struct Key {
 struct Section {
   std::string_view name;
   std::vector<Key> keys;
+  // Left out of to_toml, header and all, when it writes no key: a section added after runs were
+  // recorded, all of whose keys are omitted at their defaults.
+  bool omitted_when_empty = false;
 };
 
 constexpr Choice<LiquidMode> liquid_choices[] = {{"uniform", LiquidMode::uniform},

@@ -94,6 +94,8 @@ class Simulation {
   const PairState& pair_state() const { return state_; }
   PairState& pair_state() { return state_; }
   const PairForces& pair_forces() const { return pair_forces_; }
+  // The per-pair constants of the laws for the current list (dashpots, bridge constants).
+  const PairCoefficients& pair_coefficients() const { return pair_coefficients_; }
   const ContactParams& params() const { return params_; }
 
   double dt() const { return dt_; }

@@ -12,7 +12,7 @@
 // The arrays, by name (SI units):
 //   particles_NNNNNN.vtp: one vertex per particle; point data radius, velocity, angular_velocity,
 //     force, torque, id, coordination (pairs with h < 0), wet_coordination (liquid bonds),
-//     free_liquid (m^3, 0 without liquid).
+//     free_liquid (m^3, 0 without liquid), and fragment where the caller gives it (FrameInfo).
 //   contacts_NNNNNN.vtp: the particle centres as points, one line cell i -> j per interacting
 //     pair (see is_interacting()); cell data normal_force (f_n, repulsive positive),
 //     capillary_force (f_c <= 0), tangential_force (f_t on j), force (f_n n + f_t, on j),
@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "agglo/engine/forces.hpp"
 #include "agglo/engine/particles.hpp"
@@ -40,6 +41,9 @@ namespace agglo::io {
 struct FrameInfo {
   // The compression strain (docs/model.md#strain), as field data "strain".
   std::optional<double> strain;
+  // The fragment each particle belongs to (measures/fragments.hpp), as the point array
+  // "fragment"; left out when null.
+  const std::vector<int>* fragment = nullptr;
 };
 
 // Whether pair p belongs in a contacts file: in contact (h < 0) or held by a liquid bond at a
@@ -69,10 +73,14 @@ struct FrameWriterOptions {
   // after resume_time (the checkpoint's time) are dropped, since the run computes them again.
   bool resume = false;
   double resume_time = INFINITY;
+  // The name of the walls' files and collection: "platens" (platens_NNNNNN.vtp, platens.pvd) for
+  // a compression, "target" for the impact test's wall.
+  std::string walls = "platens";
 };
 
 // The observer that writes frames into one folder: particles_NNNNNN.vtp, contacts_NNNNNN.vtp,
-// platens_NNNNNN.vtp and the three collections particles.pvd, contacts.pvd, platens.pvd.
+// platens_NNNNNN.vtp (or the walls' name of the options) and the three collections
+// particles.pvd, contacts.pvd, platens.pvd.
 class FrameWriter {
  public:
   // Creates `dir` if needed. With options.resume, reads the collections there (InputError for a

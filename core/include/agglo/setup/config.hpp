@@ -98,6 +98,20 @@ struct CompressConfig {
   bool operator==(const CompressConfig&) const = default;
 };
 
+// The impact test (docs/model.md#impact-test): the relaxed granule launched at a rigid wall.
+struct ImpactConfig {
+  double velocity = 1.0;  // launch speed of every particle (m/s), > 0
+  double angle = 0.0;     // from the wall's normal (degrees), in [0, 85]; tangential part along +x
+  std::optional<double> gap;            // wall below the lowest surface (m), > 0; default 0.5 d_max
+  std::optional<double> wall_friction;  // the wall's friction, >= 0; default contact.friction
+  bool wet_wall = false;                // liquid bridges to the wall (read, then refused)
+  std::optional<double> duration_max;   // longest impact (s), > 0; default 50 D / v
+  std::optional<double> quiet_time;     // at rest this long ends the run (s), > 0; default 20 D / v
+  int output_every = 1000;              // steps between series rows, >= 1
+  int vtk_every = 0;                    // steps between VTK frames, 0 = first and last only
+  bool operator==(const ImpactConfig&) const = default;
+};
+
 struct RunConfig {
   std::optional<double> dt;  // time step (s), > 0; unset means "auto"
   double dt_max = 1e-9;      // upper bound of dt = "auto" (s), > 0
@@ -143,6 +157,7 @@ struct Config {
   PackConfig pack;
   GranuleConfig granule;
   CompressConfig compress;
+  ImpactConfig impact;
   RunConfig run;
   StudyConfig study;
   SlurmConfig slurm;
