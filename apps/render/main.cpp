@@ -104,10 +104,18 @@ int main(int argc, char** argv) {
                  "opacity of the particle spheres, 0..1 (default: 0.25)")
       ->check(CLI::Range(0.0, 1.0).description(""));
   cli.add_flag("--no-platens", no_platens, "leave the platens out (default: drawn)");
+  std::string colour = "grey";
+  cli.add_option("--colour", colour,
+                 "the particles' colour: \"grey\", or \"fragment\" (each fragment of an impact "
+                 "its own colour; opaque unless --opacity says otherwise) (default: grey)")
+      ->check(CLI::IsMember({"grey", "fragment"}))
+      ->type_name("grey|fragment");
   cli.add_flag("--quiet", quiet, "print nothing but errors (default: off)");
   return app::run_app("render", argc, argv, cli, [&] {
     parse_size(size, options);
     options.platens = !no_platens;
+    options.colour_by_fragment = colour == "fragment";
+    if (options.colour_by_fragment && cli.count("--opacity") == 0) options.sphere_opacity = 1.0;
     // Read first: a bad input is reported before any X server is started for it.
     const render::Frame f = render::load_frame(input, frame);
     ensure_display(argc, argv);

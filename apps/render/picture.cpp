@@ -22,6 +22,7 @@
 #include <vtkErrorCode.h>
 #include <vtkGlyph3DMapper.h>
 #include <vtkIdList.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkPNGWriter.h>
 #include <vtkPointData.h>
@@ -122,7 +123,32 @@ ContactTubes contact_lines(const Frame& f, double radius) {
   return t;
 }
 
-void add_particles(vtkRenderer* renderer, const Frame& f, double opacity) {
+// A distinct colour for each fragment id: hues spread by the golden ratio, so neighbouring ids
+// differ, the largest fragment (usually the smallest id) a steady blue.
+vtkNew<vtkLookupTable> fragment_colours(vtkDataArray* fragment) {
+  double range[2];
+  fragment->GetRange(range);
+  const int count = std::max(1, static_cast<int>(range[1]) + 1);
+  vtkNew<vtkLookupTable> table;
+  table->SetNumberOfTableValues(count);
+  table->SetTableRange(0.0, static_cast<double>(count - 1));
+  for (int k = 0; k < count; ++k) {
+    const double hue = std::fmod(0.6 + 0.618033988749895 * k, 1.0);
+    // HSV to RGB at saturation 0.75 and value 0.9.
+    const double h6 = hue * 6.0, c = 0.9 * 0.75, x = c * (1.0 - std::abs(std::fmod(h6, 2.0) - 1.0));
+    const double m = 0.9 - c;
+    double rgb[3] = {0, 0, 0};
+    const int sector = static_cast<int>(h6) % 6;
+    const double pick[6][3] = {{c, x, 0}, {x, c, 0}, {0, c, x}, {0, x, c}, {x, 0, c}, {c, 0, x}};
+    for (int a = 0; a < 3; ++a)
+      rgb[a] = pick[sector][a] + m;
+    table->SetTableValue(k, rgb[0], rgb[1], rgb[2], 1.0);
+  }
+  table->Build();
+  return table;
+}
+
+void add_particles(vtkRenderer* renderer, const Frame& f, double opacity, bool by_fragment) {
   if (!f.particles || f.particles->GetNumberOfPoints() == 0) return;
   vtkNew<vtkSphereSource> sphere;  // radius 0.5: scaled by 2 R, a sphere of radius R
   const bool many = f.particles->GetNumberOfPoints() > 5000;
@@ -135,6 +161,21 @@ void add_particles(vtkRenderer* renderer, const Frame& f, double opacity) {
   glyphs->SetScaleModeToScaleByMagnitude();
   glyphs->SetScaleFactor(2.0);
   glyphs->ScalarVisibilityOff();
+  if (by_fragment) {
+    vtkDataArray* fragment = f.particles->GetPointData()->GetArray("fragment");
+    if (!fragment)
+      throw InputError(fmt::format(
+          "{}: --colour fragment needs the particles' 'fragment' array (agglo-impact's frames "
+          "carry it)",
+          f.label));
+    glyphs->ScalarVisibilityOn();
+    glyphs->SetScalarModeToUsePointFieldData();
+    glyphs->SelectColorArray("fragment");
+    glyphs->SetColorModeToMapScalars();
+    auto table = fragment_colours(fragment);
+    glyphs->SetLookupTable(table);
+    glyphs->UseLookupTableScalarRangeOn();
+  }
   vtkNew<vtkActor> actor;
   actor->SetMapper(glyphs);
   actor->GetProperty()->SetColor(0.72, 0.74, 0.78);
@@ -266,7 +307,7 @@ void write_picture(const Frame& f, const PictureOptions& o, const std::string& p
   renderer->SetOcclusionRatio(0.02);
   renderer->UseFXAAOn();
 
-  add_particles(renderer, f, o.sphere_opacity);
+  add_particles(renderer, f, o.sphere_opacity, o.colour_by_fragment);
   add_contacts(renderer, tubes, colours);
   if (o.platens) add_platens(renderer, f);
   add_corner_text(renderer, f, tubes);

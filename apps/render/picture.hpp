@@ -12,6 +12,9 @@ struct PictureOptions {
   int width = 1200, height = 900;  // (pixels)
   double sphere_opacity = 0.25;
   bool platens = true;
+  // Colour each particle by its fragment (the point array "fragment" of an impact's frames),
+  // each fragment its own colour, instead of one grey.
+  bool colour_by_fragment = false;
 };
 
 // Renders off-screen (a display is still needed: see main.cpp) and writes the PNG under a
