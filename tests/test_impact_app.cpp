@@ -176,3 +176,31 @@ TEST_F(ImpactAppRun, OneAndTwoThreadsWriteTheSameFiles) {
 
 }  // namespace
 }  // namespace agglo
+
+namespace agglo {
+namespace {
+
+// agglo-run with run.experiment = "impact": pack, extract and throw, then reused as done.
+TEST(ImpactAppRunStages, AggloRunPacksExtractsAndThrows) {
+  const std::string out = ::testing::TempDir() + "agglo_run_impact";
+  fs::remove_all(out);
+  const std::string args =
+      "--out " + out +
+      " --threads 1 --set run.experiment=impact --set pack.particles=700"
+      " --set granule.particles=100 --set contact.damping=capped --set impact.velocity=5"
+      " --set impact.duration_max=1e-5 --set impact.quiet_time=1e-5";
+  const test::AppResult first = test::run_app("run", args);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("fragments"), std::string::npos) << first.output;
+  const nlohmann::json s = read_json(out + "/impact/summary.json");
+  EXPECT_EQ(s["impact_velocity"].get<double>(), 5.0);
+  EXPECT_EQ(s["particles"].get<std::size_t>(), 100u);
+  EXPECT_FALSE(fs::exists(out + "/compress"));
+  const test::AppResult again = test::run_app("run", args);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("the impact in"), std::string::npos) << again.output;
+  EXPECT_EQ(read_json(out + "/impact/summary.json").dump(), s.dump());
+}
+
+}  // namespace
+}  // namespace agglo

@@ -1,7 +1,9 @@
-// agglo-run: one parameter point from scratch, pack -> extract -> compress (docs/model.md), into
+// agglo-run: one parameter point from scratch, pack -> extract -> compress (docs/model.md), or
+// pack -> extract -> impact with run.experiment = "impact", into
 //   DIR/pack/      packing.xyzr, pack.json
 //   DIR/granule/   granule.xyzr, granule.json
 //   DIR/compress/  run.json, series.csv, summary.json, final.xyzr, checkpoint/
+//   DIR/impact/    the same and fragments.csv, vtk/ (run.experiment = "impact")
 // Each stage runs the stage's own app with the resolved configuration (DIR/config.toml). A stage
 // whose outputs are already there for the same inputs (the configuration keys it reads, seed
 // included: DIR/<stage>/inputs.toml) is reused; a compression interrupted by a signal resumes from
@@ -136,6 +138,24 @@ int run_stage(const fs::path& app, const std::vector<std::string>& args, bool qu
   return 128 + WTERMSIG(status);
 }
 
+// The same for an impact.
+void print_impact_outcome(const fs::path& out) {
+  const fs::path impact = out / "impact";
+  const nlohmann::json s = nlohmann::json::parse(read_text(impact / "summary.json"));
+  fmt::print("agglo-run: done, in {}/\n", out.string());
+  fmt::print("  impact        {} m/s at {} degrees: {} ({}), damage ratio {:.4g}\n",
+             s["impact_velocity"].get<double>(), s["impact_angle"].get<double>(),
+             s["regime"].get<std::string>(), s["end"].get<std::string>(),
+             s["damage_ratio"].get<double>());
+  fmt::print("  fragments     {} ({} fines), the largest {:.4g} of the mass; captured {:.4g}\n",
+             s["fragments"].get<std::size_t>(), s["fines"].get<std::size_t>(),
+             s["largest_fragment_mass_fraction"].get<double>(), s["capture_ratio"].get<double>());
+  fmt::print("  results       {0}/summary.json, {0}/series.csv, {0}/fragments.csv\n",
+             impact.string());
+  fmt::print("  picture       agglo-render {}/vtk --colour fragment --out {}/fragments.png\n",
+             impact.string(), out.string());
+}
+
 // What a user looks at first: the point's headline numbers and where its files are.
 void print_outcome(const fs::path& out) {
   const fs::path compress = out / "compress";
@@ -193,7 +213,11 @@ int main(int argc, char** argv) {
                     config.granule.particles));
     const fs::path out = common.out_dir;
     const fs::path apps = fs::canonical("/proc/self/exe").parent_path();
-    for (const char* name : {"agglo-pack", "agglo-extract", "agglo-compress"})
+    const bool impact = config.run.experiment == Experiment::impact;
+    // The last stage: its app and folder.
+    const char* last_app = impact ? "agglo-impact" : "agglo-compress";
+    const char* last_name = impact ? "impact" : "compression";
+    for (const char* name : {"agglo-pack", "agglo-extract", last_app})
       if (!fs::exists(apps / name))
         throw RunError(fmt::format("{} not found beside agglo-run in {}", name, apps.string()));
     const app::FolderLock lock(out, common.quiet);
@@ -218,7 +242,8 @@ int main(int argc, char** argv) {
       return 0;
     };
 
-    const fs::path pack = out / "pack", granule = out / "granule", compress = out / "compress";
+    const fs::path pack = out / "pack", granule = out / "granule",
+                   compress = out / (impact ? "impact" : "compress");
     const std::string pack_key = pack_inputs(config), granule_key = granule_inputs(config);
     // A kept granule is an input of the compression too: a new one (the study's reference
     // redone) makes the compression run again.
@@ -257,12 +282,13 @@ int main(int argc, char** argv) {
     const bool same = !fresh && read_text(compress / "inputs.toml") == compress_key;
     if (same && fs::exists(compress / "summary.json")) {
       if (!common.quiet)
-        fmt::print(stderr, "agglo-run: the compression in {} is already done\n", compress.string());
+        fmt::print(stderr, "agglo-run: the {} in {} is already done\n", last_name,
+                   compress.string());
     } else if (same && fs::exists(compress / "checkpoint/state.ckpt")) {
       std::vector<std::string> args = {"--resume", compress.string()};
       if (common.threads) args.insert(args.end(), {"--threads", std::to_string(*common.threads)});
       if (common.quiet) args.push_back("--quiet");
-      if (const int code = run_stage(apps / "agglo-compress", args, common.quiet)) return code;
+      if (const int code = run_stage(apps / last_app, args, common.quiet)) return code;
     } else {
       fs::remove_all(compress);
       fs::create_directories(compress);
@@ -272,9 +298,9 @@ int main(int argc, char** argv) {
       std::vector<std::string> args = {"--granule", (granule / "granule.xyzr").string()};
       args.insert(args.end(), shared.begin(), shared.end());
       args.insert(args.end(), {"--out", compress.string()});
-      if (const int code = run_stage(apps / "agglo-compress", args, common.quiet)) return code;
+      if (const int code = run_stage(apps / last_app, args, common.quiet)) return code;
     }
-    if (!common.quiet) print_outcome(out);
+    if (!common.quiet) impact ? print_impact_outcome(out) : print_outcome(out);
     return g_signal != 0 ? 128 + g_signal : 0;
   });
 }

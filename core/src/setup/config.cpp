@@ -350,4 +350,8 @@ std::string to_string(MassScaling scaling) {
   return choice_name(scaling, mass_scaling_choices);
 }
 
+std::string to_string(Experiment experiment) {
+  return choice_name(experiment, experiment_choices);
+}
+
 }  // namespace agglo

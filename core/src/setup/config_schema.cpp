@@ -413,7 +413,11 @@ std::vector<Section> make_schema() {
         doc(integer_key("threads", &C::run, &RunConfig::threads, 0),
             "OpenMP threads; 0: all available"),
         doc(integer_key("checkpoint_every", &C::run, &RunConfig::checkpoint_every, 0),
-            "steps between checkpoints; 0: none")}},
+            "steps between checkpoints; 0: none"),
+        doc(omitted_at_default(
+                choice_key("experiment", &C::run, &RunConfig::experiment, experiment_choices)),
+            "what agglo-run does with the granule: crush it between platens (agglo-compress) or "
+            "throw it at a wall (agglo-impact, [model](model.md#impact-test))")}},
       {"study",
        {doc(real_list_key("friction", &C::study, &StudyConfig::friction, non_negative),
             "the frictions of the grid"),

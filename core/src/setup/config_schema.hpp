@@ -44,6 +44,8 @@ constexpr Choice<LiquidAmount> amount_choices[] = {
     {"debonding_distance", LiquidAmount::debonding_distance}};
 constexpr Choice<MassScaling> mass_scaling_choices[] = {{"none", MassScaling::none},
                                                         {"damping", MassScaling::damping}};
+constexpr Choice<Experiment> experiment_choices[] = {{"compression", Experiment::compression},
+                                                     {"impact", Experiment::impact}};
 constexpr Choice<MeanRadius> mean_radius_choices[] = {{"number", MeanRadius::number},
                                                       {"volume", MeanRadius::volume}};
 

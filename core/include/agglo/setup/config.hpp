@@ -21,6 +21,8 @@ enum class MeanRadius { number, volume };
 // compress.mass_scaling: real masses (the paper's), or the spheres whose dashpots would bind the
 // step made just heavy enough that they do not (stability.hpp).
 enum class MassScaling { none, damping };
+// run.experiment: what agglo-run does with the granule it cut.
+enum class Experiment { compression, impact };
 
 struct ParticlesConfig {
   double d_max = 10e-6;     // largest diameter (m), > 0
@@ -118,9 +120,10 @@ struct RunConfig {
   // c of the spring limit dt <= c sqrt(m*/k) (docs/model.md#time-step-and-stability), in (0, 0.5]:
   // pi/c steps a contact.
   double spring_safety = kDefaultSpringSafety;
-  std::uint64_t seed = 1;         // random seed, >= 0
-  int threads = 0;                // OpenMP threads, 0 = all available, >= 0
-  int checkpoint_every = 100000;  // steps between checkpoints, 0 = none, >= 0
+  std::uint64_t seed = 1;                           // random seed, >= 0
+  int threads = 0;                                  // OpenMP threads, 0 = all available, >= 0
+  int checkpoint_every = 100000;                    // steps between checkpoints, 0 = none, >= 0
+  Experiment experiment = Experiment::compression;  // agglo-run's last stage
   bool operator==(const RunConfig&) const = default;
 };
 
@@ -196,6 +199,7 @@ std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);
 std::string to_string(MassScaling scaling);
+std::string to_string(Experiment experiment);
 
 // Sets cfg.liquid from one item of study.liquid ("volume_ratio=0.018",
 // "debonding_distance=0.1"), checked as the keys themselves are; throws InputError naming
