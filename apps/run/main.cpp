@@ -105,7 +105,7 @@ std::string compress_inputs(const Config& c) {
 
 bool reusable(const fs::path& stage, const std::string& inputs,
               std::initializer_list<const char*> outputs) {
-  if (read_text(stage / "inputs.toml") != inputs) return false;
+  if (!same_configuration_text(read_text(stage / "inputs.toml"), inputs)) return false;
   for (const char* f : outputs)
     if (!fs::exists(stage / f)) return false;
   return true;
@@ -279,7 +279,8 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "agglo-run: reusing the granule in {}\n", granule.string());
     }
 
-    const bool same = !fresh && read_text(compress / "inputs.toml") == compress_key;
+    const bool same =
+        !fresh && same_configuration_text(read_text(compress / "inputs.toml"), compress_key);
     if (same && fs::exists(compress / "summary.json")) {
       if (!common.quiet)
         fmt::print(stderr, "agglo-run: the {} in {} is already done\n", last_name,

@@ -295,7 +295,9 @@ bool has_stages(const fs::path& run) {
 void share_stages(const fs::path& leader, const fs::path& follower) {
   for (const char* stage : {"pack", "granule"}) {
     const std::string inputs = read_text(leader / stage / "inputs.toml");
-    if (!inputs.empty() && read_text(follower / stage / "inputs.toml") == inputs) continue;
+    if (!inputs.empty() &&
+        same_configuration_text(read_text(follower / stage / "inputs.toml"), inputs))
+      continue;
     const fs::path partial = follower / (std::string(stage) + ".partial");
     fs::remove_all(partial);
     fs::copy(leader / stage, partial, fs::copy_options::recursive);

@@ -285,7 +285,7 @@ Config parse_config(const std::string& toml_text, const std::string& origin) {
 
 std::string to_toml(const Config& config) {
   std::string out =
-      "# Agglo configuration: every key of SPEC §7 with its resolved value (SI units).\n";
+      "# Agglo configuration: every key of docs/config.md with its resolved value (SI units).\n";
   for (const auto& section : schema()) {
     std::string keys;
     for (const auto& key : section.keys) {
@@ -297,6 +297,17 @@ std::string to_toml(const Config& config) {
     out += fmt::format("\n[{}]\n{}", section.name, keys);
   }
   return out;
+}
+
+bool same_configuration_text(const std::string& a, const std::string& b) {
+  // The heading line of to_toml, whatever its wording when the file was written.
+  const auto body = [](const std::string& text) -> std::string_view {
+    const std::string_view v(text);
+    if (!v.starts_with("# Agglo configuration:")) return v;
+    const std::size_t end = v.find('\n');
+    return end == std::string_view::npos ? std::string_view() : v.substr(end + 1);
+  };
+  return body(a) == body(b);
 }
 
 std::string config_reference() {

@@ -195,6 +195,11 @@ Config parse_config(const std::string& toml_text, const std::string& origin);
 // and loadable again by load_config to the same Config.
 std::string to_toml(const Config& config);
 
+// Whether two texts of to_toml (a stage's record, inputs.toml, against the present inputs) say
+// the same, their heading comment aside: its wording has changed over versions, the keys have
+// not.
+bool same_configuration_text(const std::string& a, const std::string& b);
+
 std::string to_string(LiquidMode mode);
 std::string to_string(LiquidAmount amount);
 std::string to_string(MeanRadius mean);
