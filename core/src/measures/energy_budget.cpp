@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "agglo/base/errors.hpp"
+#include "agglo/base/gauss_legendre.hpp"
 #include "agglo/base/reduce.hpp"
 #include "agglo/engine/stepper.hpp"
 #include "agglo/io/binary.hpp"
@@ -40,24 +41,6 @@ HalfStep half_step(const ParticleStore& p, std::size_t i, double dt) {
   const double a = 0.5 * dt * p.inv_mass[i], b = 0.5 * dt * p.inv_inertia[i];
   return {Vec3{p.vx[i] - a * p.fx[i], p.vy[i] - a * p.fy[i], p.vz[i] - a * p.fz[i]},
           Vec3{p.wx[i] - b * p.tx[i], p.wy[i] - b * p.ty[i], p.wz[i] - b * p.tz[i]}};
-}
-
-// 16-point Gauss-Legendre nodes and weights on [-1, 1].
-constexpr std::array<double, 8> kNodes = {
-    0.0950125098376374, 0.2816035507792589, 0.4580167776572274, 0.6178762444026438,
-    0.7554044083550030, 0.8656312023878318, 0.9445750230732326, 0.9894009349916499};
-constexpr std::array<double, 8> kWeights = {
-    0.1894506104550685, 0.1826034150449236, 0.1691565193950025, 0.1495959888165767,
-    0.1246289712555339, 0.0951585116824928, 0.0622535239386479, 0.0271524594117541};
-
-// integral_a^b f(s) ds, f smooth on [a, b].
-template <class F>
-double gauss_legendre(double a, double b, F f) {
-  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-  double sum = 0.0;
-  for (std::size_t k = 0; k < kNodes.size(); ++k)
-    sum += kWeights[k] * (f(mid - half * kNodes[k]) + f(mid + half * kNodes[k]));
-  return half * sum;
 }
 
 template <class Normal, class Tangential>

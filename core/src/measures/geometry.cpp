@@ -1,5 +1,7 @@
 #include "agglo/measures/geometry.hpp"
 
+#include "agglo/base/gauss_legendre.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -50,14 +52,6 @@ double disc_rectangle_area(double rho, double x0, double x1, double y0, double y
          disc_quadrant_area(rho, x1, y0) + disc_quadrant_area(rho, x0, y0);
 }
 
-// 16-point Gauss-Legendre nodes and weights on [-1, 1] (positive half).
-constexpr std::array<double, 8> kNodes = {
-    0.0950125098376374, 0.2816035507792589, 0.4580167776572274, 0.6178762444026438,
-    0.7554044083550030, 0.8656312023878318, 0.9445750230732326, 0.9894009349916499};
-constexpr std::array<double, 8> kWeights = {
-    0.1894506104550685, 0.1826034150449236, 0.1691565193950025, 0.1495959888165767,
-    0.1246289712555339, 0.0951585116824928, 0.0622535239386479, 0.0271524594117541};
-
 }  // namespace
 
 double sphere_box_volume(Vec3 c, double r, const Box& box) {
@@ -93,13 +87,13 @@ double sphere_box_volume(Vec3 c, double r, const Box& box) {
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
     const double a = cuts[k], length = cuts[k + 1] - cuts[k];
     if (length <= 0.0) continue;
-    for (std::size_t q = 0; q < kNodes.size(); ++q)
+    for (std::size_t q = 0; q < kGaussNodes.size(); ++q)
       for (double sign : {-1.0, 1.0}) {
-        const double t = 0.5 * (1.0 + sign * kNodes[q]);
+        const double t = 0.5 * (1.0 + sign * kGaussNodes[q]);
         const double z = a + length * t * t * (3.0 - 2.0 * t);
         const double jacobian = 6.0 * t * (1.0 - t) * length;
         const double rho = std::sqrt(std::max(0.0, r * r - z * z));
-        volume += 0.5 * kWeights[q] * jacobian * disc_rectangle_area(rho, x0, x1, y0, y1);
+        volume += 0.5 * kGaussWeights[q] * jacobian * disc_rectangle_area(rho, x0, x1, y0, y1);
       }
   }
   return volume;
