@@ -2,6 +2,7 @@
 // and last VTK frames alone (particles, bonds and contacts as lines, the wall), and the same files
 // on one and two threads.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -96,7 +97,9 @@ nlohmann::json read_json(const std::string& path) {
 class ImpactAppRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = ::testing::TempDir() + "agglo_impact_app";
+    // Its own folder a process: ctest runs each test of the suite in a process of its own, side by
+    // side.
+    dir_ = ::testing::TempDir() + "agglo_impact_app_" + std::to_string(::getpid());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     io::write_xyzr(dir_ + "/granule.xyzr", test::fcc_cluster(3, 5e-6, 0.0, 0.0, 1));
