@@ -241,7 +241,9 @@ DissipatedEnergy step_work(const Simulation& sim, const std::vector<std::ptrdiff
     const std::ptrdiff_t o = before[q];
     const double h = f.gap[q];
     const double fc = f.capillary[q], fc_old = o >= 0 ? old.capillary[o] : 0.0;
-    if (fc != 0.0 || fc_old != 0.0) out.e = -0.5 * (fc + fc_old) * (h - old.gap[o]);
+    // A pair new to the list held no bond before (the list covers every bond's reach).
+    const double h_old = o >= 0 ? old.gap[o] : h;
+    if (fc != 0.0 || fc_old != 0.0) out.e = -0.5 * (fc + fc_old) * (h - h_old);
     const bool touching = h < 0.0;
     const bool touched = o >= 0 && old.gap[o] < 0.0;
     const bool bonded = lubricated && s.bond_volume[q] > 0.0;
