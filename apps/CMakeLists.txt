@@ -1,5 +1,5 @@
 add_library(agglo_app_common STATIC common/cli.cpp common/folder_lock.cpp common/gnuplot.cpp
-            common/progress.cpp common/spawn.cpp)
+            common/progress.cpp common/run_files.cpp common/spawn.cpp)
 target_include_directories(agglo_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(agglo_app_common PUBLIC agglo_core CLI11::CLI11)
 

@@ -27,6 +27,7 @@
 #include "folder_lock.hpp"
 #include "gnuplot.hpp"
 #include "progress.hpp"
+#include "run_files.hpp"
 
 using namespace agglo;
 
@@ -39,13 +40,8 @@ extern "C" void on_signal(int s) {
 
 constexpr const char* kKind = "agglo-compress";
 
-std::string checkpoint_path(const std::string& dir) {
-  return dir + "/checkpoint/state.ckpt";
-}
-
-void write_json(const std::string& path, const nlohmann::json& j) {
-  io::write_file_atomically(path, [&](std::ostream& s) { s << j.dump(2) << "\n"; });
-}
+using app::checkpoint_path;
+using app::write_json;
 
 void write_series(const std::string& dir, const CompressionTest& test) {
   io::write_file_atomically(dir + "/series.csv", [&](std::ostream& s) {
