@@ -93,7 +93,7 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_EQ(c.contact.gamma_n, 5e-5);
   EXPECT_EQ(c.contact.gamma_t, 5e-5);
   EXPECT_EQ(c.contact.friction, 0.4);
-  EXPECT_EQ(c.contact.damping, "viscous");
+  EXPECT_EQ(c.contact.damping, "capped");  // Table 1's gamma wherever within critical
   EXPECT_EQ(c.law_parameters[kDampingRatio], 1.0);
   EXPECT_FALSE(c.capillary.kappa.has_value());
   EXPECT_EQ(c.capillary.surface_tension, 0.072);
@@ -124,8 +124,8 @@ TEST(ConfigDefaults, EqualTheHeader) {
   EXPECT_TRUE(c.study.friction.empty());
   EXPECT_TRUE(c.study.size_ratio.empty());
   EXPECT_EQ(c.study.samples, 1);
-  EXPECT_EQ(c.study.jobs, 1);
-  EXPECT_EQ(c.study.threads_per_job, 1);
+  EXPECT_EQ(c.study.jobs, 0);  // from the machine
+  EXPECT_EQ(c.study.threads_per_job, 0);
   EXPECT_TRUE(c.study.variants.empty());
   EXPECT_TRUE(c.slurm.partition.empty());
   EXPECT_TRUE(c.slurm.extra.empty());
@@ -379,7 +379,7 @@ TEST(ConfigErrors, BadContactLawsOrElasticConstants) {
   // zeta, a damping law's parameter, stays where the records have always had it, right after
   // contact.damping, also where contact.normal is written.
   EXPECT_NE(to_toml(load_config({}, {"contact.normal=hertz"}))
-                .find("damping = \"viscous\"\ndamping_ratio = 1.0\nnormal = \"hertz\"\n"),
+                .find("damping = \"capped\"\ndamping_ratio = 1.0\nnormal = \"hertz\"\n"),
             std::string::npos);
   // Every damping law goes with them (their stiffness at 1 % overlap stands for k_n and k_t).
   EXPECT_EQ(load_config({}, {"contact.normal=hertz", "contact.damping=capped"}).contact.damping,
@@ -453,8 +453,8 @@ TEST(ConfigErrors, EveryRange) {
       {"study.friction", "[0, -0.1]", "[0, 1]", ">= 0"},
       {"study.size_ratio", "[1, 0.5]", "[1, 5]", ">= 1"},
       {"study.samples", "0", "1", ">= 1"},
-      {"study.jobs", "0", "1", ">= 1"},
-      {"study.threads_per_job", "0", "1", ">= 1"},
+      {"study.jobs", "-1", "1", ">= 0"},
+      {"study.threads_per_job", "-1", "1", ">= 0"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.key + " = " + c.bad);
@@ -553,7 +553,7 @@ TEST(ConfigToml, WritesEveryKey) {
                            "gamma_n = 5e-05",
                            "gamma_t = 5e-05",
                            "friction = 0.4",
-                           "damping = \"viscous\"",
+                           "damping = \"capped\"",
                            "damping_ratio = 1.0",
                            "[capillary]",
                            "surface_tension = 0.072",
@@ -587,8 +587,8 @@ TEST(ConfigToml, WritesEveryKey) {
                            "friction = []",
                            "size_ratio = []",
                            "samples = 1",
-                           "jobs = 1",
-                           "threads_per_job = 1",
+                           "jobs = 0",
+                           "threads_per_job = 0",
                            "[slurm]",
                            "partition = \"\"",
                            "account = \"\"",

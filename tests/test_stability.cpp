@@ -16,8 +16,10 @@
 namespace agglo {
 namespace {
 
+// Table 1's dashpots as they are ("viscous"), whose limits these tests work out by hand.
 ContactParams table1() {
   ContactParams c;
+  c.damping_law = law_index<DampingLaws>(ViscousDamping::name);
   c.k_n = 1000.0;
   c.k_t = 800.0;
   c.gamma_n = c.gamma_t = 5e-5;

@@ -23,6 +23,7 @@
 #include "agglo/io/xyzr.hpp"
 #include "agglo/setup/convergence_checks.hpp"
 #include "agglo/setup/cost_estimate.hpp"
+#include "agglo/setup/speed_notes.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 #include "gnuplot.hpp"
@@ -149,6 +150,10 @@ int main(int argc, char** argv) {
       for (const std::string& w :
            convergence_warnings(config, test->stability(), test->simulation().particles().size()))
         fmt::print(stderr, "agglo-compress: warning: {}\n", w);
+    if (!common.quiet)
+      for (const std::string& n :
+           slow_setting_notes(config, true, config.compress.mass_scaling == MassScaling::damping))
+        fmt::print(stderr, "agglo-compress: note: {}\n", n);
     int threads = config.run.threads;
     if (common.threads) threads = *common.threads;
     if (threads > 0) omp_set_num_threads(threads);

@@ -21,6 +21,7 @@
 #include "agglo/io/vtk_writer.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/setup/cost_estimate.hpp"
+#include "agglo/setup/speed_notes.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 #include "progress.hpp"
@@ -93,6 +94,9 @@ int main(int argc, char** argv) {
       lock.emplace(out, common.quiet);
     }
     const Config& config = test->config();
+    if (!common.quiet)
+      for (const std::string& n : slow_setting_notes(config, true, false))
+        fmt::print(stderr, "agglo-impact: note: {}\n", n);
     int threads = config.run.threads;
     if (common.threads) threads = *common.threads;
     if (threads > 0) omp_set_num_threads(threads);

@@ -17,6 +17,7 @@
 #include "agglo/io/lammps_data.hpp"
 #include "agglo/io/xyzr.hpp"
 #include "agglo/setup/cost_estimate.hpp"
+#include "agglo/setup/speed_notes.hpp"
 #include "cli.hpp"
 #include "folder_lock.hpp"
 #include "progress.hpp"
@@ -118,6 +119,9 @@ int main(int argc, char** argv) {
                  "friction {:g}, {} threads\n",
                  config.pack.particles, config.particles.size_ratio, 1e6 * config.particles.d_max,
                  config.pack.pressure, config.pack.friction, threads);
+    if (!common.quiet)
+      for (const std::string& n : slow_setting_notes(config, config.pack.friction > 0, false))
+        fmt::print(stderr, "agglo-pack: note: {}\n", n);
 
     app::Progress progress("agglo-pack", 1.0, common.quiet);
     const auto start = std::chrono::steady_clock::now();

@@ -4,20 +4,20 @@
 // grid.hpp), each point an agglo-run into
 // DIR/runs/sr<size ratio>/s<sample>/mu<friction>/ (one packing and granule per size ratio and
 // sample, shared by every friction), study.jobs points at once with study.threads_per_job
-// threads each; then writes DIR/study.csv (every run), DIR/study.json (mean, std and count per
-// grid point, the trends), the pictures of Fig. 3-5 with their data and gnuplot scripts, and
-// DIR/report.md. Finished points are not run again, so an interrupted study resumes where it
-// stopped; a failed point is reported and the others go on.
-// With --scheduler slurm the grid goes to Slurm instead, as job arrays with the aggregation as a
+// threads each (by default from the machine: share.hpp); then writes DIR/study.csv (every run),
+// DIR/study.json (mean, std and count per grid point, the trends), the pictures of Fig. 3-5 with
+// their data and gnuplot scripts, and DIR/report.md. Finished points are not run again, so an
+// interrupted study resumes where it stopped; a failed point is reported and the others go on. With
+// --scheduler slurm the grid goes to Slurm instead, as job arrays with the aggregation as a
 // dependent job (slurm.hpp); --resume then submits only the points still missing.
 // Exit: 0 all done; 1 a point failed or a picture could not be made (tables and report are
 // still written); 2 bad input (nothing run); 130/143 interrupted (running points checkpoint).
+#include <omp.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <filesystem>
 #include <set>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -34,6 +34,7 @@
 #include "grid.hpp"
 #include "report.hpp"
 #include "runner.hpp"
+#include "share.hpp"
 #include "slurm.hpp"
 #include "tables.hpp"
 #include "trends.hpp"
@@ -141,19 +142,39 @@ int main(int argc, char** argv) {
     check_granule_fits(static_cast<std::size_t>(config.granule.particles),
                        static_cast<std::size_t>(config.pack.particles), config.particles.d_max,
                        grid.size_ratios);
-    // study.jobs points at once, each at its largest stage.
-    check_memory(
-        config.study.jobs *
-            std::max(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
-                     memory_estimate(static_cast<std::size_t>(config.granule.particles), true)),
-        fmt::format("study.jobs = {} points at once of pack.particles = {}", config.study.jobs,
-                    config.pack.particles));
     check_slurm_config(config.slurm);
     const bool slurm = scheduler == "slurm";
+    // The points at once and their threads: as configured, or from this machine (a Slurm task
+    // takes one CPU unless told). Each point at its largest stage for the memory.
+    const double point_memory =
+        std::max(memory_estimate(static_cast<std::size_t>(config.pack.particles), false),
+                 memory_estimate(static_cast<std::size_t>(config.granule.particles), true));
+    // The cores this process may use: OMP_NUM_THREADS where set (a batch job's share, or a test
+    // runner's), else every core of the machine.
+    const unsigned cores = static_cast<unsigned>(std::max(1, omp_get_max_threads()));
+    const int asked_threads = !common.threads        ? config.study.threads_per_job
+                              : *common.threads == 0 ? static_cast<int>(std::max(1u, cores))
+                                                     : *common.threads;
+    const MachineShare share =
+        slurm ? MachineShare{1, std::max(1, asked_threads), ""}
+              : machine_share(config.study.jobs, asked_threads, grid.points.size(), cores,
+                              point_memory, machine_memory().available);
+    if (slurm && common.threads && *common.threads == 0)
+      throw InputError(
+          "--threads 0: a Slurm task needs a CPU count (--cpus-per-task); give --threads N, or "
+          "leave it out for study.threads_per_job (0 there: one CPU a task)");
+    check_memory(share.jobs * point_memory,
+                 fmt::format("study.jobs = {} points at once of pack.particles = {}", share.jobs,
+                             config.pack.particles));
+    // The configuration as it runs here (config.toml keeps the keys as given, 0 for "from the
+    // machine", so that the folder moves to another machine as it is).
+    Config here = config;
+    here.study.jobs = share.jobs;
+    here.study.threads_per_job = share.threads;
     if (dry_run && !slurm) throw InputError("--dry-run: only with --scheduler slurm");
     if (slurm_task && (slurm || report_only))
       throw InputError("--slurm-task: runs one point; give neither --scheduler nor --report-only");
-    const int threads = common.threads ? *common.threads : config.study.threads_per_job;
+    const int threads = share.threads;
     // The base configuration's settings outside what the convergence study showed harmless
     // (a variant's own show in its run's log), once for every size ratio of the grid.
     if (!common.quiet && !slurm_task && !report_only) {
@@ -167,7 +188,11 @@ int main(int argc, char** argv) {
       }
     }
     if (estimate) {
-      fmt::print("{}", estimate_text(grid, config, threads));
+      if (!share.reason.empty())
+        fmt::print("{} point{} at once, {} thread{} each ({})\n", share.jobs,
+                   share.jobs == 1 ? "" : "s", share.threads, share.threads == 1 ? "" : "s",
+                   share.reason);
+      fmt::print("{}", estimate_text(grid, here, threads));
       return 0;
     }
     const fs::path out = common.out_dir;
@@ -177,11 +202,6 @@ int main(int argc, char** argv) {
     if (!report_only && !fs::exists(agglo_run))
       throw RunError(
           fmt::format("agglo-run not found beside agglo-study ({})", agglo_run.string()));
-    if (slurm && threads < 1)
-      throw InputError(fmt::format(
-          "--threads {}: a Slurm task needs a CPU count (--cpus-per-task); give --threads N or "
-          "study.threads_per_job >= 1",
-          threads));
 
     if (slurm_task) {
       // Many tasks share the folder at once: no folder lock, and config.toml stays as the
@@ -203,7 +223,7 @@ int main(int argc, char** argv) {
       options.threads = threads;
       options.gnuplot = gnuplot;
       options.dry_run = dry_run;
-      if (dry_run && !common.quiet) fmt::print("{}", estimate_text(grid, config, threads));
+      if (dry_run && !common.quiet) fmt::print("{}", estimate_text(grid, here, threads));
       options.resume = resume;
       options.quiet = common.quiet;
       return submit_to_slurm(grid, config, options);
@@ -211,24 +231,23 @@ int main(int argc, char** argv) {
 
     std::vector<Outcome> outcomes(grid.points.size());
     if (!report_only) {
-      const unsigned cores = std::thread::hardware_concurrency();
       if (!common.quiet) {
         fmt::print(
             stderr,
             "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}{}), {} "
-            "at once, {} threads each, into {}\n",
+            "at once, {} threads each ({}), into {}\n",
             grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
             grid.liquids.empty() ? "" : fmt::format(" x {} liquid amounts", grid.liquids.size()),
             grid.variants.empty() ? "" : fmt::format(" x {} variants", grid.variants.size()),
-            config.study.jobs, threads, runs_dir.string());
-        if (cores > 0 && threads > 0 && static_cast<unsigned>(config.study.jobs * threads) > cores)
+            share.jobs, threads, share.reason, runs_dir.string());
+        if (cores > 0 && static_cast<unsigned>(share.jobs * threads) > cores)
           fmt::print(stderr, "agglo-study: note: {} jobs x {} threads exceed the {} cores\n",
-                     config.study.jobs, threads, cores);
+                     share.jobs, threads, cores);
       }
       RunnerOptions options;
       options.agglo_run = agglo_run;
       options.runs_dir = runs_dir;
-      options.jobs = config.study.jobs;
+      options.jobs = share.jobs;
       options.threads_per_job = threads;
       options.strain_max = config.compress.strain_max;
       options.quiet = common.quiet;

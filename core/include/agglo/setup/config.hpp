@@ -32,12 +32,15 @@ struct ParticlesConfig {
 };
 
 struct ContactConfig {
-  double k_n = 1000.0;                // normal stiffness (N/m), > 0
-  double k_t = 800.0;                 // tangential stiffness (N/m), > 0
-  double gamma_n = 5e-5;              // normal damping coefficient (N s/m), >= 0
-  double gamma_t = 5e-5;              // tangential damping coefficient (N s/m), >= 0
-  double friction = 0.4;              // Coulomb friction coefficient mu, >= 0
-  std::string damping = "viscous";    // the dashpots, a name of laws/damping_laws.hpp's list
+  double k_n = 1000.0;    // normal stiffness (N/m), > 0
+  double k_t = 800.0;     // tangential stiffness (N/m), > 0
+  double gamma_n = 5e-5;  // normal damping coefficient (N s/m), >= 0
+  double gamma_t = 5e-5;  // tangential damping coefficient (N s/m), >= 0
+  double friction = 0.4;  // Coulomb friction coefficient mu, >= 0
+  // The dashpots, a name of laws/damping_laws.hpp's list. "capped" is Table 1's gamma wherever it
+  // is within critical damping (the same bits as "viscous" there) and the cap elsewhere, so that
+  // the light spheres of a size ratio above 1 do not set a step many times smaller.
+  std::string damping = "capped";
   std::string normal = "linear";      // the normal law, a name of laws/contact_laws.hpp's list
   std::string tangential = "linear";  // the tangential law, likewise
   bool operator==(const ContactConfig&) const = default;
@@ -131,8 +134,8 @@ struct StudyConfig {
   std::vector<double> friction;    // each >= 0
   std::vector<double> size_ratio;  // each >= 1
   int samples = 1;                 // >= 1
-  int jobs = 1;                    // concurrent points, >= 1
-  int threads_per_job = 1;         // >= 1
+  int jobs = 0;                    // concurrent points, >= 1; 0: from the machine (study/share)
+  int threads_per_job = 0;         // >= 1; 0: from the machine
   // Liquid amounts to sweep, each "volume_ratio=X" or "debonding_distance=X" (empty: the
   // configured [liquid] only); every amount shares its (size ratio, sample)'s packing and granule.
   std::vector<std::string> liquid;
