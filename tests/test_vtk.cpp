@@ -1,4 +1,4 @@
-// VTK frames (README.md, "Looking at the results"; issue 6): every array of the particles, contacts
+// VTK frames (docs/apps.md, "Looking at the results"): every array of the particles, contacts
 // and platens files read back through VTK's own reader and checked against forces worked out here
 // from the contact law's equations on a hand-built scene; the files inline binary, never appended;
 // the collections; the observer leaving the trajectory alone; resuming; malformed collections
@@ -361,7 +361,7 @@ TEST(VtkFrames, FreeLiquidIsTheFilmWhenNoPairIsCloseEnoughForABond) {
 }
 
 TEST(VtkFrames, FilesAreCompressedInlineBinaryNeverAppended) {
-  // ParaView 5.11 on Debian 12 refuses any AppendedData section (README.md, "Looking at the
+  // ParaView 5.11 on Debian 12 refuses any AppendedData section (docs/apps.md, "Looking at the
   // results").
   TempDir dir("binary");
   const auto sim = hand_built_scene();
@@ -657,6 +657,96 @@ TEST(Render, DrawsAPictureOfTheRequestedSizeWithBothForceColours) {
   EXPECT_GT(variance, 100.0) << "the picture is nearly uniform";
   EXPECT_GT(red, 20u) << "no compressive (red) contact drawn";
   EXPECT_GT(blue, 20u) << "no tensile (blue) contact drawn";
+}
+
+// Calls f(x, y, rgb) for each pixel of `png` left of the colour bar (the right 18 %).
+template <class F>
+void for_each_pixel(const std::string& png, F f) {
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(png.c_str());
+  reader->Update();
+  vtkImageData* image = reader->GetOutput();
+  int dims[3];
+  image->GetDimensions(dims);
+  const int channels = image->GetNumberOfScalarComponents();
+  const auto* px = static_cast<const unsigned char*>(image->GetScalarPointer());
+  for (int y = 0; y < dims[1]; ++y)
+    for (int x = 0; x < 0.8 * dims[0]; ++x)
+      f(x, y, px + (static_cast<std::size_t>(y) * dims[0] + x) * channels);
+}
+
+// Pixels of `png` whose colour is within `tolerance` (of 255) of `rgb` in every channel.
+std::size_t pixels_near(const std::string& png, const double rgb[3], int tolerance) {
+  std::size_t n = 0;
+  for_each_pixel(png, [&](int, int, const unsigned char* c) {
+    bool near = true;
+    for (int a = 0; a < 3; ++a)
+      near = near && std::abs(c[a] - 255.0 * rgb[a]) <= tolerance;
+    n += near;
+  });
+  return n;
+}
+
+// An impact's frame: two fragments apart (ids 0 and 1) above the target wall.
+TEST(Render, ColoursByFragmentAndDrawsTheImpactsTargetWall) {
+  if (!can_render()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: agglo-render cannot draw here";
+  TempDir dir("render_fragment");
+  ParticleStore p;
+  p.add(0, {0, 0, 1e-5}, 5e-6, 2600.0);
+  p.add(1, {1e-5, 0, 1e-5}, 5e-6, 2600.0);
+  p.add(2, {4e-5, 0, 1e-5}, 5e-6, 2600.0);
+  Simulation sim(std::move(p), ContactParams{}, 1e-10, 1e-6);
+  PlanarWall wall;
+  wall.name = "target";
+  wall.point = {0, 0, 0};
+  wall.normal = {0, 0, 1};
+  sim.add_wall(wall);
+  sim.prime_forces();
+  const std::vector<int> fragment = {0, 0, 1};
+  io::FrameWriterOptions options;
+  options.walls = "target";
+  io::FrameInfo info;
+  info.fragment = &fragment;
+  io::FrameWriter(dir / "vtk", options).write(sim, info);
+  ASSERT_TRUE(fs::exists(dir / "vtk/target.pvd"));
+
+  // The two colours agglo-render gives ids 0 and 1 (hue 0.6, then 0.6 + 0.618 = 0.218; HSV at
+  // saturation 0.75, value 0.9), opaque, lit by a headlight: found near their flat colour on the
+  // spheres' faces that look at the camera.
+  const double id0[3] = {0.225, 0.495, 0.9}, id1[3] = {0.692, 0.9, 0.225};
+  const std::string by_fragment = dir / "fragment.png", grey = dir / "grey.png";
+  auto r = test::run_app(
+      "render", dir / "vtk" + " --colour fragment --out " + by_fragment + " --size 400x300");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(pixels_near(by_fragment, id0, 40), 50u) << "no particle in fragment 0's colour";
+  EXPECT_GT(pixels_near(by_fragment, id1, 40), 50u) << "no particle in fragment 1's colour";
+  r = test::run_app("render", dir / "vtk" + " --out " + grey + " --size 400x300");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_LT(pixels_near(grey, id1, 40), 5u) << "grey particles coloured anyway";
+  // The wall, a faint translucent square as the platens are (grey 0.55-0.62 at opacity 0.12 over
+  // white), is the picture's only light neutral grey once the spheres are coloured: many pixels
+  // of it, and --no-platens leaves them out.
+  const auto light_grey = [](const std::string& png) {
+    std::size_t n = 0;
+    for_each_pixel(png, [&](int, int, const unsigned char* c) {
+      const bool neutral = std::abs(c[0] - c[1]) <= 4 && std::abs(c[1] - c[2]) <= 4;
+      n += neutral && c[0] >= 200 && c[0] <= 250;
+    });
+    return n;
+  };
+  const std::size_t with_wall = light_grey(by_fragment);
+  EXPECT_GT(with_wall, 5000u) << "no target wall drawn";
+  const std::string bare = dir / "bare.png";
+  r = test::run_app(
+      "render", dir / "vtk" + " --colour fragment --no-platens --out " + bare + " --size 400x300");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_LT(light_grey(bare), with_wall / 10) << "--no-platens left the wall in";
+  // A compression's frames have no fragment array: refused by name.
+  const auto sim2 = two_colour_scene();
+  io::FrameWriter(dir / "plain").write(*sim2);
+  r = test::run_app("render", dir / "plain" + " --colour fragment --out " + dir / "x.png");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'fragment'"), std::string::npos) << r.output;
 }
 
 TEST(Render, BadInputIsRefusedWithExitCodeTwoBeforeAnyDrawing) {

@@ -27,7 +27,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* const kSeries[3] = {"particles", "contacts", "platens"};
+// The impact's wall is a series of its own (target_*.vtp), drawn as the platens are.
+constexpr int kSeriesCount = 4;
+const char* const kSeries[kSeriesCount] = {"particles", "contacts", "platens", "target"};
 
 // Collects what VTK reports, so that a damaged file gives one message naming it instead of VTK's
 // console output.
@@ -43,14 +45,14 @@ class ErrorCollector : public vtkCommand {
 // The frame files before they are read: one path a series (empty when absent), and the first
 // platens file of the run, for the strain.
 struct Paths {
-  std::string series[3];
+  std::string series[kSeriesCount];
   std::string first_platens;
   std::optional<double> time;
 };
 
 // "particles_000042.vtp" -> ("particles", "000042").
 std::optional<std::pair<std::string, std::string>> split_frame_name(const fs::path& file) {
-  static const std::regex pattern("^(particles|contacts|platens)_([0-9]+)\\.vtp$");
+  static const std::regex pattern("^(particles|contacts|platens|target)_([0-9]+)\\.vtp$");
   std::smatch m;
   const std::string name = file.filename().string();
   if (!std::regex_match(name, m, pattern)) return std::nullopt;
@@ -63,7 +65,7 @@ std::string existing(const fs::path& p) {
 
 // The siblings of a frame file: the same frame number in the other series.
 void fill_siblings(const fs::path& dir, const std::string& number, Paths& paths) {
-  for (int s = 0; s < 3; ++s)
+  for (int s = 0; s < kSeriesCount; ++s)
     if (paths.series[s].empty())
       paths.series[s] = existing(dir / fmt::format("{}_{}.vtp", kSeries[s], number));
 }
@@ -95,7 +97,7 @@ Paths from_collection(const fs::path& primary, std::optional<std::size_t> frame)
         fmt::format("{}: lists {}, which is missing", primary.string(), chosen.string()));
   if (primary.stem() == "platens") paths.first_platens = existing(dir / entries.front().file);
   // The other series: their own collection's entry at the same time, else the sibling file.
-  for (int s = 0; s < 3; ++s) {
+  for (int s = 0; s < kSeriesCount; ++s) {
     const fs::path pvd = dir / fmt::format("{}.pvd", kSeries[s]);
     if (!fs::is_regular_file(pvd) || fs::equivalent(pvd, primary)) continue;
     const std::vector<io::PvdEntry> list = io::read_pvd(pvd.string());
@@ -104,13 +106,13 @@ Paths from_collection(const fs::path& primary, std::optional<std::size_t> frame)
     if (s == 2 && !list.empty()) paths.first_platens = existing(dir / list.front().file);
   }
   const auto split = split_frame_name(chosen);
-  for (int s = 0; s < 3; ++s)
+  for (int s = 0; s < kSeriesCount; ++s)
     if (split && split->first == kSeries[s]) paths.series[s] = chosen.string();
   if (split) fill_siblings(dir, split->second, paths);
   if (!split) {
     // A collection of files named otherwise: take the chosen file for the collection's series.
     const std::string stem = primary.stem().string();
-    for (int s = 0; s < 3; ++s)
+    for (int s = 0; s < kSeriesCount; ++s)
       if (stem == kSeries[s]) paths.series[s] = chosen.string();
   }
   if (paths.first_platens.empty() && !paths.series[2].empty())
@@ -151,7 +153,7 @@ Paths from_file(const fs::path& file, std::optional<std::size_t> frame) {
     return paths;
   }
   const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-  for (int s = 0; s < 3; ++s)
+  for (int s = 0; s < kSeriesCount; ++s)
     if (split->first == kSeries[s]) paths.series[s] = file.string();
   fill_siblings(dir, split->second, paths);
   paths.first_platens = first_platens_in(dir);
@@ -216,8 +218,9 @@ Frame load_frame(const std::string& input, std::optional<std::size_t> frame) {
 
   Frame f;
   f.label = input;
-  vtkSmartPointer<vtkPolyData>* slots[3] = {&f.particles, &f.contacts, &f.platens};
-  for (int s = 0; s < 3; ++s)
+  vtkSmartPointer<vtkPolyData>* slots[kSeriesCount] = {&f.particles, &f.contacts, &f.platens,
+                                                       &f.target};
+  for (int s = 0; s < kSeriesCount; ++s)
     if (!paths.series[s].empty()) *slots[s] = read_polydata(paths.series[s]);
   // A lone file named otherwise: which series it is shows in its arrays.
   if (f.particles && !f.particles->GetPointData()->GetArray("radius")) {

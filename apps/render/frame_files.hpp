@@ -15,9 +15,10 @@ struct Frame {
   vtkSmartPointer<vtkPolyData> particles;  // null when the frame has none
   vtkSmartPointer<vtkPolyData> contacts;
   vtkSmartPointer<vtkPolyData> platens;
-  std::string label;             // the frame's file or name, for messages
-  std::optional<double> time;    // (s)
-  std::optional<double> strain;  // stored by the writer, or derived from the platens
+  vtkSmartPointer<vtkPolyData> target;  // an impact's wall
+  std::string label;                    // the frame's file or name, for messages
+  std::optional<double> time;           // (s)
+  std::optional<double> strain;         // stored by the writer, or derived from the platens
 };
 
 // `frame`: which entry of a collection (default the last). Throws InputError naming the file for

@@ -3,7 +3,7 @@
 // larger |normal force|), a colour bar, and the time and strain in a corner. Given a frame folder
 // it draws the last frame its collections list.
 //
-//   agglo-render out/demo/vtk --out demo.png
+//   agglo-render out/demo/compress/vtk --out demo.png
 #include <unistd.h>
 
 #include <cerrno>
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   render::PictureOptions options;
   bool no_platens = false, quiet = false;
   cli.add_option("input", input,
-                 "a frame folder (e.g. out/demo/vtk: its last frame), a .pvd collection or a "
+                 "a frame folder (e.g. out/demo/compress/vtk: its last frame), a .pvd collection or a "
                  "frame .vtp file")
       ->required()
       ->type_name("FRAME_DIR|FILE");
@@ -103,7 +103,8 @@ int main(int argc, char** argv) {
   cli.add_option("--opacity", options.sphere_opacity,
                  "opacity of the particle spheres, 0..1 (default: 0.25)")
       ->check(CLI::Range(0.0, 1.0).description(""));
-  cli.add_flag("--no-platens", no_platens, "leave the platens out (default: drawn)");
+  cli.add_flag("--no-platens", no_platens,
+               "leave the platens, or an impact's target wall, out (default: drawn)");
   std::string colour = "grey";
   cli.add_option("--colour", colour,
                  "the particles' colour: \"grey\", or \"fragment\" (each fragment of an impact "

@@ -9,6 +9,7 @@ light to dark red where it pushes and light to dark blue where it pulls, over -m
   pvpython apps/render/paraview_forcechains.py out/demo/compress/vtk --out a.png    # a picture
   pvpython apps/render/paraview_forcechains.py out/demo/compress/vtk --frame 20 --out b.png
   pvpython apps/render/paraview_forcechains.py out/demo/compress/vtk --state s.pvsm # a state file
+  pvpython apps/render/paraview_forcechains.py out/impact/vtk --colour fragment      # an impact
   (without a display: xvfb-run -a pvpython ...)
 
 The force scale (tube radius and colour range) is taken from the frame shown (the last, or
@@ -75,6 +76,30 @@ def mean_radius(particles):
         sys.exit("paraview_forcechains: the particles have no 'radius' array")
     n = radii.GetNumberOfTuples()
     return sum(radii.GetValue(i) for i in range(n)) / n if n else 1.0
+
+
+def fragment_colours(count):
+    """agglo-render's colours by fragment (apps/render/picture.cpp): hues spread by the golden
+    ratio from a steady blue for id 0, at saturation 0.75 and value 0.9, one per id."""
+    lut = pv.GetColorTransferFunction("fragment")
+    points = []
+    for k in range(count):
+        hue = (0.6 + 0.618033988749895 * k) % 1.0
+        h6 = hue * 6.0
+        c = 0.9 * 0.75
+        x = c * (1.0 - abs(h6 % 2.0 - 1.0))
+        m = 0.9 - c
+        pick = [(c, x, 0), (x, c, 0), (0, c, x), (0, x, c), (x, 0, c), (c, 0, x)][int(h6) % 6]
+        points += [float(k)] + [v + m for v in pick]
+    if count == 1:
+        points += [1.0] + points[1:4]
+    lut.RGBPoints = points
+    lut.Discretize = 1
+    lut.NumberOfTableValues = max(count, 1)
+    lut.ColorSpace = "RGB"
+    lut.RescaleOnVisibilityChange = 0
+    lut.AutomaticRescaleRangeMode = "Never"
+    return lut
 
 
 def force_colours(m):
@@ -159,7 +184,7 @@ def annotate(particles, contacts, view):
     show_text(legend, view, "Lower Left Corner")
 
 
-def build(frame_dir, frame=None):
+def build(frame_dir, frame=None, colour="grey", opacity=None):
     for name in ("particles.pvd", "contacts.pvd"):
         if not os.path.isfile(os.path.join(frame_dir, name)):
             sys.exit(f"paraview_forcechains: {frame_dir} has no {name} "
@@ -185,6 +210,9 @@ def build(frame_dir, frame=None):
     platens_pvd = os.path.join(frame_dir, "platens.pvd")
     platens = (pv.PVDReader(registrationName="platens.pvd", FileName=platens_pvd)
                if os.path.isfile(platens_pvd) else None)
+    target_pvd = os.path.join(frame_dir, "target.pvd")  # an impact's wall
+    target = (pv.PVDReader(registrationName="target.pvd", FileName=target_pvd)
+              if os.path.isfile(target_pvd) else None)
 
     # The slider steps through the frames' own times, not evenly spaced times between them.
     scene = pv.GetAnimationScene()
@@ -195,7 +223,7 @@ def build(frame_dir, frame=None):
         sys.exit(f"paraview_forcechains: no frame {frame}: the collection has {len(steps)}")
     time = steps[-1 if frame is None else frame]
     scene.AnimationTime = time
-    for reader in (particles, contacts, platens):
+    for reader in (particles, contacts, platens, target):
         if reader:
             reader.UpdatePipeline(time)
 
@@ -209,9 +237,18 @@ def build(frame_dir, frame=None):
     spheres.GlyphType.ThetaResolution = 12 if many else 20
     spheres.GlyphType.PhiResolution = 8 if many else 14
     shown = pv.Show(spheres, view)
-    shown.ColorArrayName = ["POINTS", ""]  # a plain colour
-    shown.DiffuseColor = shown.AmbientColor = SPHERE_COLOUR
-    shown.Opacity = SPHERE_OPACITY
+    if colour == "fragment":
+        if "fragment" not in particles.PointData.keys():
+            sys.exit("paraview_forcechains: --colour fragment needs the particles' 'fragment' "
+                     "array (agglo-impact's frames have it)")
+        pv.ColorBy(shown, ("POINTS", "fragment"))
+        count = int(particles.PointData["fragment"].GetRange()[1]) + 1
+        shown.LookupTable = fragment_colours(count)
+        shown.Opacity = 1.0 if opacity is None else opacity  # as agglo-render: opaque unless told
+    else:
+        shown.ColorArrayName = ["POINTS", ""]  # a plain colour
+        shown.DiffuseColor = shown.AmbientColor = SPHERE_COLOUR
+        shown.Opacity = SPHERE_OPACITY if opacity is None else opacity
     # Only each sphere's near side: its far side would be one more layer over the tubes inside.
     shown.BackfaceRepresentation = "Cull Backface"
 
@@ -262,14 +299,15 @@ def build(frame_dir, frame=None):
 
     bounds = union(spheres.GetDataInformation().GetBounds(),
                    chains.GetDataInformation().GetBounds())
-    if platens:
-        walls = pv.Show(platens, view)
-        walls.Representation = "Surface With Edges"
-        walls.ColorArrayName = ["POINTS", ""]
-        walls.DiffuseColor = walls.AmbientColor = PLATEN_COLOUR
-        walls.EdgeColor = PLATEN_EDGE_COLOUR
-        walls.Opacity = PLATEN_OPACITY
-        bounds = union(bounds, platens.GetDataInformation().GetBounds())
+    for reader in (platens, target):
+        if reader:
+            walls = pv.Show(reader, view)
+            walls.Representation = "Surface With Edges"
+            walls.ColorArrayName = ["POINTS", ""]
+            walls.DiffuseColor = walls.AmbientColor = PLATEN_COLOUR
+            walls.EdgeColor = PLATEN_EDGE_COLOUR
+            walls.Opacity = PLATEN_OPACITY
+            bounds = union(bounds, reader.GetDataInformation().GetBounds())
 
     annotate(particles, contacts, view)
     place_camera(view, bounds)
@@ -283,10 +321,17 @@ def main():
     parser.add_argument("--out", help="save a PNG of the frame shown")
     parser.add_argument("--size", default="1200x900", help="picture size, WIDTHxHEIGHT")
     parser.add_argument("--state", help="save the pipeline as a ParaView state file (.pvsm)")
+    parser.add_argument("--colour", choices=["grey", "fragment"], default="grey",
+                        help="the particles' colour: grey, or each fragment of an impact its own "
+                             "(opaque unless --opacity says otherwise)")
+    parser.add_argument("--opacity", type=float,
+                        help=f"the spheres' opacity, 0..1 (default: {SPHERE_OPACITY}, 1 by fragment)")
     # The GUI's Python shell has no command line: FRAME_DIR then.
     args = parser.parse_args(sys.argv[1:] if getattr(sys, "argv", None) else [])
     width, height = (int(v) for v in args.size.lower().split("x"))
-    view = build(args.frames, args.frame)
+    if args.opacity is not None and not 0.0 <= args.opacity <= 1.0:
+        parser.error(f"--opacity {args.opacity}: must be within 0..1")
+    view = build(args.frames, args.frame, args.colour, args.opacity)
     if args.state or args.out:
         # The picture's size, so that the text keeps its size in points (a screenshot larger
         # than the view scales the fonts up with it); the GUI keeps its own view size.

@@ -203,10 +203,11 @@ void add_contacts(vtkRenderer* renderer, const ContactTubes& t, vtkColorTransfer
   renderer->AddActor(actor);
 }
 
-void add_platens(vtkRenderer* renderer, const Frame& f) {
-  if (!f.platens || f.platens->GetNumberOfCells() == 0) return;
+// The compression's platens or the impact's target wall: faint squares with their edges.
+void add_walls(vtkRenderer* renderer, vtkPolyData* walls) {
+  if (!walls || walls->GetNumberOfCells() == 0) return;
   vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(f.platens);
+  mapper->SetInputData(walls);
   mapper->ScalarVisibilityOff();
   vtkNew<vtkActor> actor;
   actor->SetMapper(mapper);
@@ -309,7 +310,10 @@ void write_picture(const Frame& f, const PictureOptions& o, const std::string& p
 
   add_particles(renderer, f, o.sphere_opacity, o.colour_by_fragment);
   add_contacts(renderer, tubes, colours);
-  if (o.platens) add_platens(renderer, f);
+  if (o.platens) {
+    add_walls(renderer, f.platens);
+    add_walls(renderer, f.target);
+  }
   add_corner_text(renderer, f, tubes);
   // The colour bar in a strip of its own on the right, so it never covers the granule.
   renderer->SetViewport(0.0, 0.0, 0.82, 1.0);

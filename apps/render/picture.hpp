@@ -1,7 +1,8 @@
 #pragma once
 // The picture agglo-render draws from one frame: particles as translucent spheres of their radius,
 // contacts as tubes whose radius grows with |normal force|, compressive red and tensile blue on a
-// colour bar, the platens as faint squares, and the time and strain in a corner.
+// colour bar, the platens (or an impact's target wall) as faint squares, and the time and strain
+// in a corner.
 #include <string>
 
 #include "frame_files.hpp"
