@@ -1,5 +1,5 @@
 // One VTK frame (particles, contacts, platens and the three collections) of a dense granule,
-// against the budget: at most the time of 200 steps. Counter "frame/200 steps": a frame's
+// against its budget: at most the time of 200 steps. Counter "frame/200 steps": a frame's
 // wall time over that of 200 full steps of the same scene, measured just before (must stay <= 1).
 //   build/release/bench/agglo-bench --benchmark_filter=WriteFrame
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// The same run gives the same bits for any thread count (DESIGN.md, "Threads and determinism").
+// The same run gives the same bits for any thread count (docs/validation.md, "Determinism").
 #include <gtest/gtest.h>
 #include <omp.h>
 

@@ -317,7 +317,7 @@ TEST(BoxWall, ItsDashpotSeesTheParticlesMotionRelativeToTheStrain) {
 }
 
 TEST(Packing, SameBitsForAnyThreadCount) {
-  // DESIGN: results do not depend on the thread count. A small packing (300 spheres) at 1 and 2
+  // Results do not depend on the thread count. A small packing (300 spheres) at 1 and 2
   // threads ends at the same step with the same positions.
   Config c;
   c.pack.particles = 300;

@@ -1,5 +1,5 @@
 #pragma once
-// What every Agglo app shares (README.md, "Every app"): the common options, turning them into a
+// What every Agglo app shares (docs/apps.md, "Every app"): the common options, turning them into a
 // Config, and turning errors into messages and exit codes (0 done, 2 bad input, 1 failure while
 // running).
 //

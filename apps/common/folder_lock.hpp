@@ -1,5 +1,5 @@
 #pragma once
-// One writer per output folder (a run writes into its own folder: README.md, "The experiment,
+// One writer per output folder (a run writes into its own folder: docs/apps.md, "The experiment,
 // step by step"). An app takes its --out folder before it writes anything there: DIR/.agglo.lock,
 // locked with flock(2) and holding the owner's pid and command line. A second writer is refused at
 // once (InputError, exit 2) naming the folder, the pid and the command that hold it. The kernel

@@ -184,7 +184,9 @@ void print_outcome(const fs::path& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"agglo-run: pack, extract and compress one parameter point (docs/model.md)"};
+  CLI::App cli{
+      "agglo-run: pack, extract and compress (or throw at a wall: run.experiment) one parameter "
+      "point (docs/model.md)"};
   app::CommonOptions common;
   common.out_dir = "out/run";
   app::add_common_options(cli, common);

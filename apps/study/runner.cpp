@@ -247,7 +247,7 @@ class Runner {
                        outcomes_.size(), skipped, running_.size(), failed);
   }
 
-  // The fraction passed to Progress counts only the work of this session: points found finished
+  // The fraction passed to Progress counts only the work of this invocation: points found finished
   // (or presumed so, for those not yet reached) weigh nothing, a running compression weighs the
   // strain it has reached, so the ETA is not fooled by a resumed study's instant skips.
   void show_progress() {

@@ -27,7 +27,7 @@ struct Outcome {
   enum class State { pending, running, ran, already_done, failed, not_run, interrupted };
   State state = State::pending;
   int exit_code = 0;
-  double seconds = 0;   // wall time of its agglo-run in this session
+  double seconds = 0;   // wall time of its agglo-run in this invocation
   std::string message;  // why it failed or was not run
   bool finished() const { return state == State::ran || state == State::already_done; }
 };

@@ -24,7 +24,7 @@ std::vector<std::string> split(const std::string& line) {
   return cells;
 }
 
-// The two columns the study plots, by name (series.csv names its columns: README.md, "The
+// The two columns the study plots, by name (series.csv names its columns: docs/apps.md, "The
 // experiment, step by step").
 void read_series(const fs::path& path, RunRecord& run) {
   std::ifstream in(path);

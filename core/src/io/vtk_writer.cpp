@@ -76,7 +76,7 @@ vtkNew<vtkPoints> particle_centres(const ParticleStore& p) {
   return points;
 }
 
-// Inline binary, never appended (README.md, "Looking at the results"). VTK writes the document into
+// Inline binary, never appended (docs/apps.md, "Looking at the results"). VTK writes the document into
 // memory and the file is written from there by write_file_atomically (a temporary name, renamed
 // once whole): VTK 9.1's own file path crashes when the disk fills in the middle of a piece (it
 // frees position arrays it never allocated, in vtkXMLUnstructuredDataWriter::DeletePositionArrays:

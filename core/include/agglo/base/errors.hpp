@@ -1,5 +1,5 @@
 #pragma once
-// The two kinds of failure an Agglo user can meet, and the exit codes they map to (README.md,
+// The two kinds of failure an Agglo user can meet, and the exit codes they map to (docs/apps.md,
 // "Every app").
 #include <stdexcept>
 #include <string>

@@ -92,7 +92,7 @@ class CompressionTest {
   double wall_seconds() const { return wall_seconds_; }
   const Config& config() const { return config_; }
 
-  // What run.json records about the protocol, and the summary (summary.json, README.md "The
+  // What run.json records about the protocol, and the summary (summary.json, docs/apps.md "The
   // experiment, step by step").
   nlohmann::json protocol_json() const;
   RunSummary summary() const;

@@ -1,5 +1,5 @@
 #pragma once
-// VTK frames for ParaView (README.md, "Looking at the results"): per frame a particles, a contacts
+// VTK frames for ParaView (docs/apps.md, "Looking at the results"): per frame a particles, a contacts
 // and a platens file (.vtp, written by the VTK library's XML writer, LZ4-compressed, inline binary:
 // ParaView 5.11 on Debian 12 refuses VTK's default appended mode), tied together by three .pvd
 // collections that carry the physical time.
