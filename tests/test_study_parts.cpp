@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <vector>
 
 #include "agglo/setup/config.hpp"
@@ -174,6 +176,32 @@ TEST(StudyParts, RunSummaryRoundTripsAndReadsLeniently) {
   EXPECT_TRUE(std::isnan(partial.peak_stress_ratio));
   EXPECT_EQ(partial.particles, 0u);
   EXPECT_FALSE(RunSummary::from_json(nlohmann::json::array()).peak_found);
+}
+
+// A point's configuration text, which decides whether a finished point or stage is reused, is
+// what the committed records of earlier versions hold: its [study] section included, whatever the
+// defaults of study.jobs and study.threads_per_job have become since.
+TEST(StudyParts, APointsStudySectionReadsAsTheCommittedRecordsDo) {
+  const std::string record_path =
+      std::string(AGGLO_SOURCE_DIR) +
+      "/docs/reproduction/paper-grid/runs/sr1/s0/mu0.40/study_point.toml";
+  std::ifstream in(record_path);
+  ASSERT_TRUE(in) << record_path;
+  std::stringstream record;
+  record << in.rdbuf();
+  const auto study_section = [](const std::string& text) {
+    const std::size_t from = text.find("\n[study]\n");
+    const std::size_t to = text.find("\n[", from + 1);
+    return from == std::string::npos ? std::string() : text.substr(from, to - from);
+  };
+  Config config;
+  config.study.friction = {0.4};
+  config.study.size_ratio = {1.0};
+  const Grid grid = make_grid(config);
+  const std::string written = to_toml(point_config(config, grid.points.at(0)));
+  ASSERT_FALSE(study_section(record.str()).empty());
+  EXPECT_EQ(study_section(written), study_section(record.str()));
+  EXPECT_NE(written.find("jobs = 1\nthreads_per_job = 1\n"), std::string::npos) << written;
 }
 
 }  // namespace

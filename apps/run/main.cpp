@@ -70,6 +70,7 @@ std::string commented(const std::string& text) {
 // The configuration keys each stage reads, as TOML: equal text means the same inputs.
 Config pack_keys(const Config& c) {
   Config k;
+  k.study = no_study();
   k.particles = c.particles;
   k.contact = c.contact;
   // agglo-pack compacts with pack.friction in place of contact.friction
@@ -98,7 +99,7 @@ std::string granule_inputs(const Config& c) {
 std::string compress_inputs(const Config& c) {
   Config k = c;
   k.run.threads = 0;  // results are the same bits for any thread count
-  k.study = StudyConfig{};
+  k.study = no_study();
   k.slurm = SlurmConfig{};
   return to_toml(k);
 }

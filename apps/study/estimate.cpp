@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "agglo/experiments/impact.hpp"
 #include "agglo/setup/cost_estimate.hpp"
 
 namespace agglo::study {
@@ -46,9 +48,27 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
       v.particles.size_ratio = ratio;
       const CompressionSteps s = compression_steps(v);
       const std::string label = grid.conditions[k].label;
+      if (grid.impacts()) break;
       rows.push_back({label.empty() ? "compress" : "compress " + label, ratio, groups * frictions,
                       static_cast<double>(v.granule.particles), s.total(),
                       v.granule.particles * s.total() / speed.wet_compression});
+    }
+    // An impact at each velocity (and angle): the relaxation, then at most impact.duration_max
+    // (50 D/v by default, D as the compression's estimate takes it) at real masses; the run ends
+    // sooner when the granule comes to rest, so these rows are upper bounds.
+    for (const double velocity : grid.impact_velocities) {
+      Config v = c;
+      v.compress.mass_scaling = MassScaling::none;
+      const CompressionSteps s = compression_steps(v);
+      const double solid = v.granule.particles * mean_particle_volume(v.particles.d_max, ratio);
+      const double diameter = std::cbrt(6.0 * solid / (std::numbers::pi * 0.62));
+      const double duration =
+          v.impact.duration_max.value_or(kImpactDurationMax * diameter / velocity);
+      const double steps = s.relax_steps + std::ceil(duration / s.dt);
+      rows.push_back({fmt::format("impact {:g} m/s, at most", velocity), ratio,
+                      groups * frictions * static_cast<int>(grid.impact_angles.size()),
+                      static_cast<double>(v.granule.particles), steps,
+                      v.granule.particles * steps / speed.wet_compression});
     }
   }
 

@@ -113,6 +113,21 @@ Grid make_grid(const Config& config) {
       grid.variant_labels.push_back(label);
     }
   }
+  if (!s.impact_velocity.empty() || !s.impact_angle.empty()) {
+    if (!s.liquid.empty() || !s.variants.empty())
+      throw InputError(
+          "study.impact_velocity, study.impact_angle: a study of impacts sweeps no "
+          "study.liquid or study.variants; run one study per liquid amount or setting");
+    grid.impact_velocities =
+        s.impact_velocity.empty() ? std::vector<double>{config.impact.velocity} : s.impact_velocity;
+    grid.impact_angles =
+        s.impact_angle.empty() ? std::vector<double>{config.impact.angle} : s.impact_angle;
+    check_distinct(grid.impact_velocities, 0, "impact_velocity", "v");
+    check_distinct(grid.impact_angles, 0, "impact_angle", "a");
+  }
+  // One (velocity, angle) pair for a study of compressions, of no use there.
+  const std::size_t velocities = std::max<std::size_t>(1, grid.impact_velocities.size());
+  const std::size_t angles = std::max<std::size_t>(1, grid.impact_angles.size());
   const std::size_t liquids = std::max<std::size_t>(1, grid.liquids.size());
   const std::size_t variants = std::max<std::size_t>(1, grid.variants.size());
   for (std::size_t k = 0; k < liquids; ++k)
@@ -128,30 +143,40 @@ Grid make_grid(const Config& config) {
     for (int sample = 0; sample < s.samples; ++sample) {
       const std::size_t leader = grid.points.size();
       for (std::size_t k = 0; k < grid.conditions.size(); ++k)
-        for (std::size_t m = 0; m < s.friction.size(); ++m) {
-          const Condition& c = grid.conditions[k];
-          Point p;
-          p.size_index = a;
-          p.friction_index = m;
-          p.condition_index = k;
-          if (!grid.liquids.empty()) {
-            p.liquid = grid.liquid_labels[c.liquid_index];
-            p.liquid_item = grid.liquids[c.liquid_index];
-          }
-          if (!grid.variants.empty()) {
-            p.variant = grid.variant_labels[c.variant_index];
-            p.variant_item = grid.variants[c.variant_index];
-          }
-          p.sample = sample;
-          p.size_ratio = s.size_ratio[a];
-          p.friction = s.friction[m];
-          p.seed = point_seed(config.run.seed, p.size_ratio, sample);
-          p.name = fmt::format("sr{}/s{}/{}{}mu{}", number_label(p.size_ratio, 0), sample, c.label,
-                               c.label.empty() ? "" : "/", number_label(p.friction, 2));
-          p.index = grid.points.size();
-          p.leader = leader;
-          grid.points.push_back(p);
-        }
+        for (std::size_t m = 0; m < s.friction.size(); ++m)
+          for (std::size_t iv = 0; iv < velocities; ++iv)
+            for (std::size_t ia = 0; ia < angles; ++ia) {
+              const Condition& c = grid.conditions[k];
+              Point p;
+              p.size_index = a;
+              p.friction_index = m;
+              p.condition_index = k;
+              if (!grid.liquids.empty()) {
+                p.liquid = grid.liquid_labels[c.liquid_index];
+                p.liquid_item = grid.liquids[c.liquid_index];
+              }
+              if (!grid.variants.empty()) {
+                p.variant = grid.variant_labels[c.variant_index];
+                p.variant_item = grid.variants[c.variant_index];
+              }
+              p.sample = sample;
+              p.size_ratio = s.size_ratio[a];
+              p.friction = s.friction[m];
+              p.seed = point_seed(config.run.seed, p.size_ratio, sample);
+              p.name =
+                  fmt::format("sr{}/s{}/{}{}mu{}", number_label(p.size_ratio, 0), sample, c.label,
+                              c.label.empty() ? "" : "/", number_label(p.friction, 2));
+              if (grid.impacts()) {
+                p.impact = true;
+                p.impact_velocity = grid.impact_velocities[iv];
+                p.impact_angle = grid.impact_angles[ia];
+                p.name += fmt::format("/v{}-a{}", number_label(p.impact_velocity, 0),
+                                      number_label(p.impact_angle, 0));
+              }
+              p.index = grid.points.size();
+              p.leader = leader;
+              grid.points.push_back(p);
+            }
     }
   return grid;
 }
@@ -197,7 +222,12 @@ Config point_config(const Config& config, const Point& point) {
   if (!point.liquid_item.empty()) apply_liquid_amount(c, point.liquid_item, "study.liquid");
   if (!point.variant_item.empty()) apply_variant(c, point.variant_item, "study.variants");
   c.run.seed = point.seed;
-  c.study = StudyConfig{};
+  if (point.impact) {
+    c.run.experiment = Experiment::impact;
+    c.impact.velocity = point.impact_velocity;
+    c.impact.angle = point.impact_angle;
+  }
+  c.study = no_study();
   c.slurm = SlurmConfig{};
   return c;
 }

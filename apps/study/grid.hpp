@@ -1,6 +1,8 @@
 #pragma once
 // The grid of a parameter study (docs/model.md#studies): friction x size ratio x samples, and
-// optionally x liquid amounts (study.liquid) x variants (study.variants), each point one agglo-run
+// optionally x liquid amounts (study.liquid) x variants (study.variants), or x impact velocities x
+// angles (study.impact_velocity, study.impact_angle: then the points are impacts, in
+// .../mu<friction>/v<velocity>-a<angle>/), each point one agglo-run
 // in DIR/runs/sr<size_ratio>/s<sample>/[<liquid>/][<variant>/]mu<friction>/: vr0.018 for
 // "volume_ratio=0.018", dd0.1 for "debonding_distance=0.1"; base for the configuration itself,
 // spring_safety0.05 for "run.spring_safety=0.05", damping_ratio0.2+spring_safety0.2 for
@@ -48,6 +50,10 @@ struct Point {
   int sample = 0;
   double size_ratio = 1.0;
   double friction = 0.0;
+  // An impact study's point: thrown at this velocity (m/s) and angle (degrees) instead of
+  // compressed.
+  bool impact = false;
+  double impact_velocity = 0.0, impact_angle = 0.0;
   std::uint64_t seed = 0;
   std::string name;        // "sr2/s0/mu0.40", relative to DIR/runs
   std::size_t index = 0;   // in Grid::points
@@ -55,6 +61,10 @@ struct Point {
   bool is_leader() const { return leader == index; }
   // Compressed under a variant: on the base condition's granule, kept as it is.
   bool keeps_granule() const { return !variant.empty() && variant != kBaseVariant; }
+  // Its last stage's folder in the run (agglo-run's "compress" or "impact"), whose summary.json
+  // says the point is done.
+  std::string result_dir() const { return impact ? "impact" : "compress"; }
+  std::string summary_file() const { return result_dir() + "/summary.json"; }
 };
 
 struct Grid {
@@ -66,6 +76,10 @@ struct Grid {
   // With study.variants: "" (the base) then its items, and their folder names ("base" first);
   // empty when the study has none.
   std::vector<std::string> variants, variant_labels;
+  // An impact study's velocities and angles (study.impact_velocity and study.impact_angle, or
+  // impact.velocity and impact.angle for the list not given); empty for a study of compressions.
+  std::vector<double> impact_velocities, impact_angles;
+  bool impacts() const { return !impact_velocities.empty(); }
   // Liquid amounts x variants, the amount outer; one empty-labelled condition when neither is
   // swept.
   std::vector<Condition> conditions;

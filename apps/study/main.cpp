@@ -32,6 +32,7 @@
 #include "figures.hpp"
 #include "folder_lock.hpp"
 #include "grid.hpp"
+#include "impacts.hpp"
 #include "report.hpp"
 #include "runner.hpp"
 #include "share.hpp"
@@ -275,12 +276,12 @@ int main(int argc, char** argv) {
                  : std::nullopt});
         continue;
       }
-      if (report_only && !fs::exists(runs_dir / p.name / "compress/summary.json")) {
+      if (report_only && !fs::exists(runs_dir / p.name / p.summary_file())) {
         // Run by Slurm: its task's record says how it ended.
         if (const auto task = slurm_task_failure(out, p))
           failed.push_back({p.name, task->message, task->exit_code});
         else
-          failed.push_back({p.name, "no compress/summary.json (not run or not finished)"});
+          failed.push_back({p.name, "no " + p.summary_file() + " (not run or not finished)"});
         continue;
       }
       try {
@@ -292,7 +293,11 @@ int main(int argc, char** argv) {
     std::string figure_problems;
     std::vector<Trend> trends;
     nlohmann::json convergence_rows = nlohmann::json::array();
-    if (grid.conditions.size() == 1 && grid.conditions[0].label.empty()) {
+    if (grid.impacts()) {
+      const ImpactResults r = write_impact_results(out, config, grid, runs, failed, gnuplot);
+      figure_problems = r.figure_problem;
+      drawn_any = r.drawn;
+    } else if (grid.conditions.size() == 1 && grid.conditions[0].label.empty()) {
       const StudyResults r = write_results(out, config, grid, runs, failed, gnuplot);
       trends = r.trends;
       figure_problems = r.figure_problem;
@@ -372,7 +377,8 @@ int main(int argc, char** argv) {
           fmt::print("{:<14} {}\n", to_string(t.verdict) + ":", t.claim);
       }
       fmt::print("results in {}/ (study.csv, study.json, report.md{})\n", out.string(),
-                 !drawn_any ? ""
+                 !drawn_any       ? ""
+                 : grid.impacts() ? ", impact_regime.png"
                  : grid.conditions.size() == 1 && grid.conditions[0].label.empty()
                      ? ", fig*.png"
                      : ", one folder of figures a condition");

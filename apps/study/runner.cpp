@@ -102,7 +102,7 @@ class Runner {
         terminal_(::isatty(STDERR_FILENO) == 1),
         progress_("agglo-study", 1.0, options.quiet) {
     for (const Point& p : grid.points)
-      presumed_done_.push_back(fs::exists(dir(p) / "compress/summary.json"));
+      presumed_done_.push_back(fs::exists(dir(p) / p.summary_file()));
   }
 
   RunnerResult run() {
@@ -173,7 +173,7 @@ class Runner {
       Running r;
       r.point = index;
       r.start = Clock::now();
-      r.summary_before = modified(run / "compress/summary.json");
+      r.summary_before = modified(run / p.summary_file());
       r.log_offset = prepare_point(run, config_, p);
       r.pid = spawn_agglo_run(options_.agglo_run, run, p, options_.threads_per_job);
       running_.push_back(r);
@@ -205,7 +205,7 @@ class Runner {
     Outcome& o = outcomes_[r.point];
     o.exit_code = code;
     o.seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
-    const fs::path summary = dir(p) / "compress/summary.json";
+    const fs::path summary = dir(p) / p.summary_file();
     const fs::path log = dir(p) / kRunLog;
     if (code != 0 && (g_signal != 0 || code == 130 || code == 143)) {
       o.state = State::interrupted;
@@ -217,16 +217,26 @@ class Runner {
       event(fmt::format("{} FAILED ({}); log: {}", p.name, o.message, log.string()));
     } else if (!fs::exists(summary)) {
       o.state = State::failed;
-      o.message = "agglo-run ended without compress/summary.json";
+      o.message = "agglo-run ended without " + p.summary_file();
       event(fmt::format("{} FAILED: {}", p.name, o.message));
     } else if (r.summary_before && modified(summary) == r.summary_before) {
       o.state = State::already_done;
     } else {
       o.state = State::ran;
-      const RunSummary s =
-          RunSummary::from_json(nlohmann::json::parse(read_text(summary), nullptr, false));
-      event(fmt::format("{} done in {}: peak sigma/sigma_c {:.4g} at strain {:.4g}", p.name,
-                        clock_text(o.seconds), s.peak_stress_ratio, s.peak_strain));
+      const nlohmann::json j = nlohmann::json::parse(read_text(summary), nullptr, false);
+      if (p.impact) {
+        const auto number = [&j](const char* key) {
+          return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>()
+                                                                        : NAN;
+        };
+        event(fmt::format("{} done in {}: damage ratio {:.4g}, largest fragment {:.4g}", p.name,
+                          clock_text(o.seconds), number("damage_ratio"),
+                          number("largest_fragment_mass_fraction")));
+      } else {
+        const RunSummary s = RunSummary::from_json(j);
+        event(fmt::format("{} done in {}: peak sigma/sigma_c {:.4g} at strain {:.4g}", p.name,
+                          clock_text(o.seconds), s.peak_stress_ratio, s.peak_strain));
+      }
     }
   }
 
@@ -266,8 +276,11 @@ class Runner {
       }
     }
     for (const Running& r : running_) {
-      const double strain = last_strain(dir(grid_.points[r.point]) / "compress/series.csv");
       work += 1;
+      // A compression's strain tells how far it is; an impact's end is known only when reached.
+      const Point& p = grid_.points[r.point];
+      if (p.impact) continue;
+      const double strain = last_strain(dir(p) / "compress/series.csv");
       done += std::clamp(strain / options_.strain_max, 0.0, 1.0);
     }
     progress_.update(work > 0 ? done / work : 0.0, counts());
@@ -313,7 +326,7 @@ std::string ready_point(const Grid& grid, const fs::path& runs_dir, const Point&
   const Point& leader = grid.points[p.leader];
   if (has_stages(runs_dir / leader.name)) {
     share_stages(runs_dir / leader.name, run);
-  } else if (!has_stages(run) && !fs::exists(runs_dir / leader.name / "compress/summary.json")) {
+  } else if (!has_stages(run) && !fs::exists(runs_dir / leader.name / leader.summary_file())) {
     // A leader finished without its stages is a point's records copied from elsewhere: the
     // follower packs and cuts its own (the group's seed, so the same bits), else the group failed.
     return fmt::format("not run: the packing or granule of its group failed (see {}/{})",
@@ -329,7 +342,7 @@ namespace {
 // build (a key added since, at its default, is no difference).
 std::string results_relevant_text(Config c) {
   c.run.threads = 0;
-  c.study = StudyConfig{};
+  c.study = no_study();
   c.slurm = SlurmConfig{};
   return to_toml(c);
 }
@@ -337,7 +350,7 @@ std::string results_relevant_text(Config c) {
 }  // namespace
 
 bool finished_as_configured(const fs::path& run, const Config& config, const Point& p) {
-  if (!fs::exists(run / "compress/summary.json")) return false;
+  if (!fs::exists(run / p.summary_file())) return false;
   const fs::path recorded = run / kPointConfig;
   const std::string text = read_text(recorded);
   if (text.empty()) return false;

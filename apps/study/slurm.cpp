@@ -326,13 +326,13 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   std::vector<std::size_t> stages, points;
   std::set<std::size_t> leaders_to_make;
   for (const Point& p : grid.points) {
-    if (fs::exists(runs / p.name / "compress/summary.json")) continue;
+    if (fs::exists(runs / p.name / p.summary_file())) continue;
     if (!has_stages(runs / grid.points[p.leader].name)) leaders_to_make.insert(p.leader);
   }
   for (const Point& p : grid.points) {
     if (leaders_to_make.count(p.index)) {
       stages.push_back(p.index);
-    } else if (!fs::exists(runs / p.name / "compress/summary.json")) {
+    } else if (!fs::exists(runs / p.name / p.summary_file())) {
       points.push_back(p.index);
     }
   }
@@ -484,12 +484,12 @@ int run_slurm_task(const Grid& grid, const Config& config, const RunnerOptions& 
   }
   g_child = 0;
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  const bool summary = fs::exists(run / "compress/summary.json");
+  const bool summary = fs::exists(run / p.summary_file());
   record["exit_code"] = code;
   if (code != 0) {
     record["message"] = fmt::format("exit {}: {}", code, failure_line(run / kRunLog, offset));
   } else if (!summary) {
-    record["message"] = "agglo-run ended without compress/summary.json";
+    record["message"] = "agglo-run ended without " + p.summary_file();
   }
   write_record("ended");
   if (record.contains("message"))
@@ -530,7 +530,7 @@ std::optional<TaskFailure> slurm_task_failure(const fs::path& study_dir, const P
   TaskFailure f;
   if (record.contains("exit_code") && record["exit_code"].is_number_integer())
     f.exit_code = record["exit_code"].get<int>();
-  f.message = fmt::format("{} ({})", record.value("message", "no compress/summary.json"), where);
+  f.message = fmt::format("{} ({})", record.value("message", "no " + p.summary_file()), where);
   return f;
 }
 

@@ -68,15 +68,18 @@ nlohmann::json number_or_null(double value) {
 RunRecord read_run(const fs::path& runs_dir, const Point& point) {
   RunRecord run;
   run.point = &point;
-  const fs::path summary = runs_dir / point.name / "compress/summary.json";
+  const fs::path summary = runs_dir / point.name / point.summary_file();
   std::ifstream in(summary);
   std::ostringstream text;
   text << in.rdbuf();
   run.summary = nlohmann::json::parse(text.str(), nullptr, false);
   if (!in || !run.summary.is_object())
     throw RunError(fmt::format("{}: not a summary (a JSON object)", summary.string()));
-  run.typed = RunSummary::from_json(run.summary);
-  read_series(runs_dir / point.name / "compress/series.csv", run);
+  // An impact's summary has no peak and it writes no stress-strain series.
+  if (!point.impact) {
+    run.typed = RunSummary::from_json(run.summary);
+    read_series(runs_dir / point.name / "compress/series.csv", run);
+  }
   std::ifstream granule(runs_dir / point.name / "granule/granule.json");
   if (granule) {
     std::ostringstream g;

@@ -20,8 +20,6 @@ namespace {
 constexpr std::uint32_t kProtocolTag = 0x41494d31;  // "AIM1"
 // The internal kinetic energy below which the fragments count as at rest, over the incident one.
 constexpr double kRestFraction = 1e-4;
-// impact.duration_max and impact.quiet_time at "auto", in units of D / v.
-constexpr double kDurationMax = 50.0, kQuietTime = 20.0;
 
 double lowest_surface(const ParticleStore& p) {
   double z = INFINITY;
@@ -181,8 +179,8 @@ void ImpactTest::launch() {
   // candidates where it now is.
   sim.prime_forces();
   const double time_scale = diameter_ / v;
-  duration_ = config_.impact.duration_max.value_or(kDurationMax * time_scale);
-  quiet_time_ = config_.impact.quiet_time.value_or(kQuietTime * time_scale);
+  duration_ = config_.impact.duration_max.value_or(kImpactDurationMax * time_scale);
+  quiet_time_ = config_.impact.quiet_time.value_or(kImpactQuietTime * time_scale);
   launch_step_ = sim.steps_done();
   initial_bonds_ = bond_keys();
   if (const LiquidBonds* l = sim.liquid()) {

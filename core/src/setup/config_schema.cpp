@@ -425,6 +425,15 @@ std::vector<Section> make_schema() {
             "the size ratios of the grid"),
         doc(integer_key("samples", &C::study, &StudyConfig::samples, 1),
             "granules (seeds) a grid point"),
+        doc(omitted_at_default(real_list_key("impact_velocity", &C::study,
+                                             &StudyConfig::impact_velocity, positive)),
+            "impact velocities (m/s): the points are impacts of every granule at each velocity "
+            "and angle ([studies](studies.md#impact-studies)); empty with study.impact_angle set: "
+            "impact.velocity"),
+        doc(omitted_at_default(real_list_key("impact_angle", &C::study, &StudyConfig::impact_angle,
+                                             Range{0.0, 85.0, false, false, "in [0, 85]"})),
+            "impact angles (degrees from the wall's normal); empty with study.impact_velocity "
+            "set: impact.angle"),
         doc(integer_key("jobs", &C::study, &StudyConfig::jobs, 0),
             "points run at once; 0: as many as the cores, the points and the memory allow"),
         doc(integer_key("threads_per_job", &C::study, &StudyConfig::threads_per_job, 0),

@@ -34,6 +34,10 @@
 
 namespace agglo {
 
+// impact.duration_max and impact.quiet_time at "auto", in units of D / v (D the granule's
+// diameter, v the launch speed).
+inline constexpr double kImpactDurationMax = 50.0, kImpactQuietTime = 20.0;
+
 struct ImpactRow {
   std::uint64_t step = 0;
   double time = 0;                   // since launch (s)

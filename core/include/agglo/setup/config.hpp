@@ -134,8 +134,12 @@ struct StudyConfig {
   std::vector<double> friction;    // each >= 0
   std::vector<double> size_ratio;  // each >= 1
   int samples = 1;                 // >= 1
-  int jobs = 0;                    // concurrent points, >= 1; 0: from the machine (study/share)
-  int threads_per_job = 0;         // >= 1; 0: from the machine
+  // Impact velocities (m/s, each > 0) and angles (degrees, each in [0, 85]): when either is given
+  // the points are impacts (run.experiment = "impact") of every granule at each pair, the other
+  // list taking impact.velocity or impact.angle when empty.
+  std::vector<double> impact_velocity, impact_angle;
+  int jobs = 0;                    // concurrent points, >= 0; 0: from the machine (study/share)
+  int threads_per_job = 0;         // >= 0; 0: from the machine
   // Liquid amounts to sweep, each "volume_ratio=X" or "debonding_distance=X" (empty: the
   // configured [liquid] only); every amount shares its (size ratio, sample)'s packing and granule.
   std::vector<std::string> liquid;
@@ -145,6 +149,16 @@ struct StudyConfig {
   std::vector<std::string> variants;
   bool operator==(const StudyConfig&) const = default;
 };
+
+// [study] as a configuration that runs no study writes it (a study's point, a stage's inputs): no
+// grid, one point at a time on one thread. These are the values such records have always held, so
+// their text still compares equal (jobs and threads_per_job now default to 0, "from the machine").
+inline StudyConfig no_study() {
+  StudyConfig s;
+  s.jobs = 1;
+  s.threads_per_job = 1;
+  return s;
+}
 
 struct SlurmConfig {
   std::string partition;
