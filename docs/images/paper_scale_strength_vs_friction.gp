@@ -7,7 +7,7 @@ set xrange [0.1:1.1]
 set yrange [0.6:1.6]
 set grid
 set key top left
-set title "Peak strength at the paper's scale: three 5000-particle granules a point (two at size ratio 5, μ = 0.6); standard errors"
+set title "Peak strength at the paper's scale: 5000-particle granules, three a point (two at size ratio 5, μ = 0.6), ± s.e." font ",11"
 plot "docs/images/paper_scale_strength_vs_friction.dat" index 0 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 1", \
      "" index 1 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 2", \
      "" index 2 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 5"
