@@ -13,7 +13,7 @@ TEST(MachineShare, FromTheMachineIsOneThreadAPointOnEveryCore) {
   const MachineShare two = machine_share(0, 0, 99, 2, 0.1 * GB, 20 * GB);
   EXPECT_EQ(two.jobs, 2);
   EXPECT_EQ(two.threads, 1);
-  EXPECT_NE(two.reason.find("2 cores, 99 points"), std::string::npos) << two.reason;
+  EXPECT_NE(two.reason.find("2 cores, 99 points to run"), std::string::npos) << two.reason;
   const MachineShare sixteen = machine_share(0, 0, 99, 16, 0.1 * GB, 20 * GB);
   EXPECT_EQ(sixteen.jobs, 16);
   EXPECT_EQ(sixteen.threads, 1);

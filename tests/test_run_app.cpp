@@ -101,6 +101,25 @@ TEST_F(RunApp, FinishedStagesAreReusedAndAChangedKeyRedoesOnlyWhatItFeeds) {
   EXPECT_NE(read_all(point / "granule/granule.xyzr"), granule);
 }
 
+// The stages an earlier build finished are reused by this one: tests/fixtures/stages-4342858 is a
+// run of the build of 4342858 (2026-12-23; its demo.toml and tiny.toml beside it), its stages'
+// inputs.toml as that build wrote them. A default that changes, or a key written anew into every
+// configuration, would make this build redo them all; a key added at its default must not.
+TEST_F(RunApp, StagesFinishedByAnEarlierBuildAreReused) {
+  const fs::path fixture = fs::path(AGGLO_SOURCE_DIR) / "tests/fixtures/stages-4342858";
+  const fs::path point = dir_ / "earlier";
+  fs::copy(fixture / "run", point, fs::copy_options::recursive);
+  const test::AppResult r = test::run_app(
+      "run", "--config " + (fixture / "demo.toml").string() + " --config " +
+                 (fixture / "tiny.toml").string() + " --out " + point.string() + " --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reusing the packing"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("reusing the granule"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is already done"), std::string::npos) << r.output;
+  EXPECT_EQ(test::read_all(point / "compress/summary.json"),
+            test::read_all(fixture / "run/compress/summary.json"));
+}
+
 TEST_F(RunApp, BadConfigurationExitsTwoAndRunsNoStage) {
   const test::AppResult r = test::run_app("run", args("--set granule.particles=0"));
   EXPECT_EQ(r.exit_code, 2) << r.output;

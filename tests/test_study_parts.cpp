@@ -178,9 +178,10 @@ TEST(StudyParts, RunSummaryRoundTripsAndReadsLeniently) {
   EXPECT_FALSE(RunSummary::from_json(nlohmann::json::array()).peak_found);
 }
 
-// A point's configuration text, which decides whether a finished point or stage is reused, is
-// what the committed records of earlier versions hold: its [study] section included, whatever the
-// defaults of study.jobs and study.threads_per_job have become since.
+// A point's configuration file (study_point.toml, the file its agglo-run reads) reads as the
+// committed records of earlier versions do, its [study] section included, whatever the defaults
+// of study.jobs and study.threads_per_job have become since. (Whether finished stages are reused
+// is RunApp.StagesFinishedByAnEarlierBuildAreReused's.)
 TEST(StudyParts, APointsStudySectionReadsAsTheCommittedRecordsDo) {
   const std::string record_path =
       std::string(AGGLO_SOURCE_DIR) +

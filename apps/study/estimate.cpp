@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <vector>
 
 #include <fmt/format.h>
@@ -43,12 +42,11 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
                     c.pack.particles * pack_steps / speed.dry_packing});
     // Every condition (liquid amount, variant) of a group compresses its granule at every
     // friction; a variant's time step or loading speed changes its steps.
-    for (std::size_t k = 0; k < grid.conditions.size(); ++k) {
+    for (std::size_t k = 0; k < grid.conditions.size() && !grid.impacts(); ++k) {
       Config v = condition_config(config, grid, k);
       v.particles.size_ratio = ratio;
       const CompressionSteps s = compression_steps(v);
       const std::string label = grid.conditions[k].label;
-      if (grid.impacts()) break;
       rows.push_back({label.empty() ? "compress" : "compress " + label, ratio, groups * frictions,
                       static_cast<double>(v.granule.particles), s.total(),
                       v.granule.particles * s.total() / speed.wet_compression});
@@ -60,8 +58,7 @@ std::string estimate_text(const Grid& grid, const Config& config, int threads) {
       Config v = c;
       v.compress.mass_scaling = MassScaling::none;
       const CompressionSteps s = compression_steps(v);
-      const double solid = v.granule.particles * mean_particle_volume(v.particles.d_max, ratio);
-      const double diameter = std::cbrt(6.0 * solid / (std::numbers::pi * 0.62));
+      const double diameter = expected_granule_diameter(v);
       const double duration =
           v.impact.duration_max.value_or(kImpactDurationMax * diameter / velocity);
       const double steps = s.relax_steps + std::ceil(duration / s.dt);

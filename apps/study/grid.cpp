@@ -113,7 +113,9 @@ Grid make_grid(const Config& config) {
       grid.variant_labels.push_back(label);
     }
   }
-  if (!s.impact_velocity.empty() || !s.impact_angle.empty()) {
+  // A base configuration of impacts is a grid of impacts too, at impact.velocity and impact.angle.
+  if (!s.impact_velocity.empty() || !s.impact_angle.empty() ||
+      config.run.experiment == Experiment::impact) {
     if (!s.liquid.empty() || !s.variants.empty())
       throw InputError(
           "study.impact_velocity, study.impact_angle: a study of impacts sweeps no "

@@ -6,7 +6,9 @@
 // sample, shared by every friction), study.jobs points at once with study.threads_per_job
 // threads each (by default from the machine: share.hpp); then writes DIR/study.csv (every run),
 // DIR/study.json (mean, std and count per grid point, the trends), the pictures of Fig. 3-5 with
-// their data and gnuplot scripts, and DIR/report.md. Finished points are not run again, so an
+// their data and gnuplot scripts, and DIR/report.md. With study.impact_velocity or
+// study.impact_angle each point is an impact instead, and the results are impacts.hpp's. Finished
+// points are not run again, so an
 // interrupted study resumes where it stopped; a failed point is reported and the others go on. With
 // --scheduler slurm the grid goes to Slurm instead, as job arrays with the aggregation as a
 // dependent job (slurm.hpp); --resume then submits only the points still missing.
@@ -18,6 +20,7 @@
 #include <csignal>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -97,7 +100,7 @@ StudyResults write_results(const fs::path& out, const Config& config, const Grid
 
 int main(int argc, char** argv) {
   CLI::App cli{
-      "agglo-study: the paper's parameter study (friction x size ratio x samples, "
+      "agglo-study: the paper's parameter study (friction x size ratio x samples, or impacts, "
       "docs/model.md#studies), its tables, figures and report"};
   app::CommonOptions common;
   common.out_dir = "out/study";
@@ -122,10 +125,11 @@ int main(int argc, char** argv) {
   cli.add_flag("--dry-run", dry_run,
                "with --scheduler slurm: write the sbatch scripts into DIR/slurm/ and print the "
                "commands, submit nothing (default: off)");
-  cli.add_flag("--resume", resume,
-               "with --scheduler slurm: submit again only the points without a finished "
-               "compression, in a folder submitted before (the local scheduler always resumes) "
-               "(default: off)");
+  cli.add_flag(
+      "--resume", resume,
+      "with --scheduler slurm: submit again only the points without a finished "
+      "compression (or impact), in a folder submitted before (the local scheduler always resumes) "
+      "(default: off)");
   bool estimate = false;
   cli.add_flag("--estimate", estimate,
                "run no point: print each stage's steps, particle-steps and expected wall time on "
@@ -156,10 +160,19 @@ int main(int argc, char** argv) {
     const int asked_threads = !common.threads        ? config.study.threads_per_job
                               : *common.threads == 0 ? static_cast<int>(std::max(1u, cores))
                                                      : *common.threads;
-    const MachineShare share =
-        slurm ? MachineShare{1, std::max(1, asked_threads), ""}
-              : machine_share(config.study.jobs, asked_threads, grid.points.size(), cores,
-                              point_memory, machine_memory().available);
+    // The points still to run share the machine (a resumed study's last point gets every core); a
+    // Slurm submission, a Slurm task and a report run one point at a time here, if any.
+    std::size_t to_run = 0;
+    for (const Point& p : grid.points)
+      to_run += !fs::exists(fs::path(common.out_dir) / "runs" / p.name / p.summary_file());
+    MachineShare share =
+        slurm || slurm_task || report_only
+            ? MachineShare{1, std::max(1, asked_threads), ""}
+            : machine_share(config.study.jobs, asked_threads, std::max<std::size_t>(1, to_run),
+                            cores, point_memory, machine_memory().available);
+    if (const unsigned machine = std::thread::hardware_concurrency();
+        !share.reason.empty() && share.reason != "as configured" && cores < machine)
+      share.reason += fmt::format(" (OMP_NUM_THREADS: {} of the machine's {})", cores, machine);
     if (slurm && common.threads && *common.threads == 0)
       throw InputError(
           "--threads 0: a Slurm task needs a CPU count (--cpus-per-task); give --threads N, or "
@@ -235,11 +248,14 @@ int main(int argc, char** argv) {
       if (!common.quiet) {
         fmt::print(
             stderr,
-            "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}{}), {} "
+            "agglo-study: {} points ({} size ratios x {} samples x {} frictions{}{}{}), {} "
             "at once, {} threads each ({}), into {}\n",
             grid.points.size(), grid.size_ratios.size(), grid.samples, grid.frictions.size(),
             grid.liquids.empty() ? "" : fmt::format(" x {} liquid amounts", grid.liquids.size()),
             grid.variants.empty() ? "" : fmt::format(" x {} variants", grid.variants.size()),
+            !grid.impacts() ? ""
+                            : fmt::format(" x {} impact velocities x {} angles",
+                                          grid.impact_velocities.size(), grid.impact_angles.size()),
             share.jobs, threads, share.reason, runs_dir.string());
         if (cores > 0 && static_cast<unsigned>(share.jobs * threads) > cores)
           fmt::print(stderr, "agglo-study: note: {} jobs x {} threads exceed the {} cores\n",

@@ -71,7 +71,7 @@ void share_stages(const std::filesystem::path& leader, const std::filesystem::pa
 std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
                         const Point& point);
 
-// Whether the point finished under this configuration: its compress/summary.json is there and its
+// Whether the point finished under this configuration: its summary.json is there and its
 // study_point.toml holds the configuration the study gives it now (threads, scheduling and Slurm
 // settings aside). Such a point is not run again; this holds too for a point's records copied
 // from elsewhere (scripts/study-records), which keep no stages for agglo-run to recognise.

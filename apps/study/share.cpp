@@ -28,7 +28,7 @@ MachineShare machine_share(int jobs, int threads, std::size_t points, unsigned c
   if (jobs <= 0 && share.jobs == fit && fit < n_cores && fit < n_points)
     limit = fmt::format(", and memory for {} at once", fit);
   share.reason =
-      fmt::format("{} from the machine: {} core{}, {} point{}{}",
+      fmt::format("{} from the machine: {} core{}, {} point{} to run{}",
                   jobs <= 0 && threads <= 0 ? "study.jobs and study.threads_per_job"
                   : jobs <= 0               ? "study.jobs"
                                             : "study.threads_per_job",

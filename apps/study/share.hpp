@@ -16,10 +16,10 @@ struct MachineShare {
   std::string reason;
 };
 
-// `jobs`, `threads`: study.jobs and the threads asked for (--threads, else
-// study.threads_per_job), 0 for "from the machine". Chosen: one thread a point, as many points at
-// once as there are cores, points and memory for them (a point scales below linearly with threads,
-// so separate points use the cores best); the cores left to each point are its threads.
+// `points`: those still to run. `jobs`, `threads`: study.jobs and the threads asked for (--threads,
+// else study.threads_per_job), 0 for "from the machine". Chosen: one thread a point, as many points
+// at once as there are cores, points and memory for them (a point scales below linearly with
+// threads, so separate points use the cores best); the cores left to each point are its threads.
 // `cores`: those the study may use (omp_get_max_threads(): OMP_NUM_THREADS where set);
 // `point_memory`, `available_memory`: bytes (0 available: unknown, no limit).
 MachineShare machine_share(int jobs, int threads, std::size_t points, unsigned cores,

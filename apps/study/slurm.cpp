@@ -346,10 +346,12 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   }
 
   fs::create_directories(slurm_dir / "logs");
-  std::string tsv = "index\tpoint\tsize_ratio\tsample\tfriction\tseed\n";
+  std::string tsv = "index\tpoint\tsize_ratio\tsample\tfriction\tseed";
+  tsv += grid.impacts() ? "\timpact_velocity\timpact_angle\n" : "\n";
   for (const Point& p : grid.points)
-    tsv += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\n", p.index, p.name, p.size_ratio, p.sample,
-                       p.friction, p.seed);
+    tsv += fmt::format("{}\t{}\t{}\t{}\t{}\t{}{}\n", p.index, p.name, p.size_ratio, p.sample,
+                       p.friction, p.seed,
+                       p.impact ? fmt::format("\t{}\t{}", p.impact_velocity, p.impact_angle) : "");
   write_text(slurm_dir / "points.tsv", tsv);
   const fs::path stages_script = slurm_dir / "stages.sbatch",
                  points_script = slurm_dir / "points.sbatch",
@@ -359,7 +361,7 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   if (!stages.empty())
     write_text(stages_script,
                task_script("agglo-stages",
-                           "the first friction of each (size ratio, sample) group, which makes "
+                           "the first point of each (size ratio, sample) group, which makes "
                            "the group's packing and granule",
                            stages, config, o));
   if (!points.empty())
@@ -427,7 +429,7 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   fmt::print("agglo-study: submitted {} of the {} points to Slurm (scripts in {}/):\n",
              stages.size() + points.size(), grid.points.size(), slurm_dir.string());
   if (!stages.empty())
-    fmt::print("  stages job {} ({}: the packing, granule and first friction of each group)\n",
+    fmt::print("  stages job {} ({}: the packing, granule and first point of each group)\n",
                record["stages_job"].get<std::string>(), tasks(stages.size()));
   if (!points.empty())
     fmt::print("  points job {} ({}{})\n", record["points_job"].get<std::string>(),

@@ -23,8 +23,8 @@
 //
 // Each task records how it ended in runs/<point>/slurm_task.json (its job, task, exit code and
 // the error line of its agglo-run.log); the aggregation reports the failed points from these.
-// `--resume` submits only the points without compress/summary.json, once nothing of the
-// previous submission is still queued or running.
+// `--resume` submits only the points without their last stage's summary.json
+// (Point::summary_file()), once nothing of the previous submission is still queued or running.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -56,9 +56,9 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
 // Returns the task's exit code (agglo-run's; 1 for a point that could not run).
 int run_slurm_task(const Grid& grid, const Config& config, const RunnerOptions& options);
 
-// For a point without compress/summary.json: what its Slurm task recorded (or why it recorded
-// nothing), and its exit code if it had one; nullopt when the point was never submitted to
-// Slurm (then the caller's own message stands).
+// For a point without its summary.json (Point::summary_file()): what its Slurm task recorded (or
+// why it recorded nothing), and its exit code if it had one; nullopt when the point was never
+// submitted to Slurm (then the caller's own message stands).
 struct TaskFailure {
   std::optional<int> exit_code;
   std::string message;

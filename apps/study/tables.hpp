@@ -16,18 +16,20 @@
 
 namespace agglo::study {
 
-// One finished run: its point and what its compress/ folder holds.
+// One finished run: its point and what its last stage's folder holds (compress/, or impact/ for
+// an impact).
 struct RunRecord {
   const Point* point = nullptr;
-  nlohmann::json summary;  // compress/summary.json, every field (study.csv's columns)
-  RunSummary typed;        // the same, read by RunSummary::from_json()
+  nlohmann::json summary;  // its summary.json, every field (study.csv's columns)
+  RunSummary typed;        // a compression's, read by RunSummary::from_json(); empty for an impact
   nlohmann::json granule;  // granule/granule.json (what agglo-extract reports), null if absent
-  // From compress/series.csv (empty if it is missing): strain and stress_wall / sigma_c.
+  // A compression's, from compress/series.csv (empty if it is missing or for an impact): strain
+  // and stress_wall / sigma_c.
   std::vector<double> strain, stress_ratio;
 };
 
-// Reads DIR/runs/<point>/compress/{summary.json,series.csv}; throws RunError naming the file if
-// summary.json is not a JSON object.
+// Reads DIR/runs/<point>/<Point::summary_file()> (and a compression's compress/series.csv);
+// throws RunError naming the file if summary.json is not a JSON object.
 RunRecord read_run(const std::filesystem::path& runs_dir, const Point& point);
 
 // Mean, sample standard deviation (n - 1 in the denominator; 0 for a single value) and count of

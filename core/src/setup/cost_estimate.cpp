@@ -57,6 +57,12 @@ double mean_particle_volume(double d_max, double size_ratio) {
   return std::numbers::pi / 6.0 * mean_cube(d_max / size_ratio, d_max);
 }
 
+double expected_granule_diameter(const Config& config) {
+  const double solid = config.granule.particles *
+                       mean_particle_volume(config.particles.d_max, config.particles.size_ratio);
+  return std::cbrt(6.0 * solid / (std::numbers::pi * 0.62));
+}
+
 CompressionSteps compression_steps(const Config& config) {
   const double d_max = config.particles.d_max, ratio = config.particles.size_ratio;
   CompressionSteps out;
@@ -75,9 +81,7 @@ CompressionSteps compression_steps(const Config& config) {
   // (its packing fraction about 0.62).
   double rate = 0.0;
   if (config.compress.platen_speed) {
-    const double solid = config.granule.particles * mean_particle_volume(d_max, ratio);
-    const double diameter = std::cbrt(6.0 * solid / (std::numbers::pi * 0.62));
-    rate = *config.compress.platen_speed / diameter;
+    rate = *config.compress.platen_speed / expected_granule_diameter(config);
   } else {
     const double mean_radius = 0.5 * number_mean_diameter(d_max, ratio);
     const double sigma_c = config.capillary.surface_tension / mean_radius;

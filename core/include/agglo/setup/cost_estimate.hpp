@@ -32,6 +32,9 @@ namespace agglo {
 double number_mean_diameter(double d_max, double size_ratio);
 // Mean particle volume of the same distribution (m^3): (pi/6) <d^3>.
 double mean_particle_volume(double d_max, double size_ratio);
+// The expected diameter of the configuration's granule before it exists (m): granule.particles
+// of the mean volume at a packing fraction of about 0.62.
+double expected_granule_diameter(const Config& config);
 
 struct CompressionSteps {
   StabilityLimits limits;    // the step's limits and the step
