@@ -8,10 +8,10 @@
 // DIR/study.json (mean, std and count per grid point, the trends), the pictures of Fig. 3-5 with
 // their data and gnuplot scripts, and DIR/report.md. With study.impact_velocity or
 // study.impact_angle each point is an impact instead, and the results are impacts.hpp's. Finished
-// points are not run again, so an
-// interrupted study resumes where it stopped; a failed point is reported and the others go on. With
-// --scheduler slurm the grid goes to Slurm instead, as job arrays with the aggregation as a
-// dependent job (slurm.hpp); --resume then submits only the points still missing.
+// points are not run again, so an interrupted study resumes where it stopped; a failed point is
+// reported and the others go on. With --scheduler slurm the grid goes to Slurm instead, as job
+// arrays with the aggregation as a dependent job (slurm.hpp); --resume then submits only the
+// points still missing.
 // Exit: 0 all done; 1 a point failed or a picture could not be made (tables and report are
 // still written); 2 bad input (nothing run); 130/143 interrupted (running points checkpoint).
 #include <omp.h>
