@@ -16,5 +16,6 @@ set key outside right title "μ"
 set autoscale xfix
 set palette defined (0 "#2166ac", 1 "#b2182b")
 unset colorbox
-plot "fig3_stress_strain.dat" index 0 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
-     "fig3_stress_strain.dat" index 1 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8"
+plot "fig3_stress_strain.dat" index 0 using 1:2 with lines lw 2 lc palette frac 0.000 title "0", \
+     "fig3_stress_strain.dat" index 1 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
+     "fig3_stress_strain.dat" index 2 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8"
