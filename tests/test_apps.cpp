@@ -1,6 +1,6 @@
-// What every app promises (docs/apps.md, "Every app"): --help lists the common options and exits 0; a
-// bad configuration key, a wrong type, a negative stiffness or a negative friction is refused with
-// exit code 2 and a message that names the key.
+// What every app promises (docs/apps.md, "Every app"): --help lists the common options and exits 0;
+// a bad configuration key, a wrong type, a negative stiffness or a negative friction is refused
+// with exit code 2 and a message that names the key.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -1,5 +1,5 @@
-// Particle-set files (docs/apps.md, "The experiment, step by step"): the .xyzr text format round trip
-// to the same bits, the reader's refusal of malformed files with the file and the line (an
+// Particle-set files (docs/apps.md, "The experiment, step by step"): the .xyzr text format round
+// trip to the same bits, the reader's refusal of malformed files with the file and the line (an
 // overlapping pair with both ids and both lines, found with the cell grid), and the LAMMPS data
 // export, read back by LAMMPS itself when `lmp` is installed.
 #include <gtest/gtest.h>

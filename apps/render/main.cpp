@@ -88,9 +88,10 @@ int main(int argc, char** argv) {
   std::optional<std::size_t> frame;
   render::PictureOptions options;
   bool no_platens = false, quiet = false;
-  cli.add_option("input", input,
-                 "a frame folder (e.g. out/demo/compress/vtk: its last frame), a .pvd collection or a "
-                 "frame .vtp file")
+  cli.add_option(
+         "input", input,
+         "a frame folder (e.g. out/demo/compress/vtk: its last frame), a .pvd collection or a "
+         "frame .vtp file")
       ->required()
       ->type_name("FRAME_DIR|FILE");
   cli.add_option("--out", png, "the PNG to write (required)")->required()->type_name("PNG");

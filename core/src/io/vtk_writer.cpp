@@ -76,12 +76,12 @@ vtkNew<vtkPoints> particle_centres(const ParticleStore& p) {
   return points;
 }
 
-// Inline binary, never appended (docs/apps.md, "Looking at the results"). VTK writes the document into
-// memory and the file is written from there by write_file_atomically (a temporary name, renamed
-// once whole): VTK 9.1's own file path crashes when the disk fills in the middle of a piece (it
-// frees position arrays it never allocated, in vtkXMLUnstructuredDataWriter::DeletePositionArrays:
-// a SIGSEGV about one full-disk run in forty), while a full disk on our side is a RunError naming
-// the file.
+// Inline binary, never appended (docs/apps.md, "Looking at the results"). VTK writes the document
+// into memory and the file is written from there by write_file_atomically (a temporary name,
+// renamed once whole): VTK 9.1's own file path crashes when the disk fills in the middle of a piece
+// (it frees position arrays it never allocated, in
+// vtkXMLUnstructuredDataWriter::DeletePositionArrays: a SIGSEGV about one full-disk run in forty),
+// while a full disk on our side is a RunError naming the file.
 void write_polydata(const std::string& path, vtkPolyData* data) {
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());

@@ -1,8 +1,8 @@
 #pragma once
-// VTK frames for ParaView (docs/apps.md, "Looking at the results"): per frame a particles, a contacts
-// and a platens file (.vtp, written by the VTK library's XML writer, LZ4-compressed, inline binary:
-// ParaView 5.11 on Debian 12 refuses VTK's default appended mode), tied together by three .pvd
-// collections that carry the physical time.
+// VTK frames for ParaView (docs/apps.md, "Looking at the results"): per frame a particles, a
+// contacts and a platens file (.vtp, written by the VTK library's XML writer, LZ4-compressed,
+// inline binary: ParaView 5.11 on Debian 12 refuses VTK's default appended mode), tied together by
+// three .pvd collections that carry the physical time.
 //
 // Writing reads the simulation through const references only: an output call must never change a
 // trajectory. Every file is written under a temporary name and renamed, so an interrupted run

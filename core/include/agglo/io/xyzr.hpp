@@ -1,7 +1,7 @@
 #pragma once
-// The .xyzr particle-set format of the apps (docs/apps.md, "The experiment, step by step"): a header
-// line "# id x y z radius", then one particle a line, SI units, the shortest text that reads back
-// to the same double (fmt's {}), so a write then a read gives the same bits.
+// The .xyzr particle-set format of the apps (docs/apps.md, "The experiment, step by step"): a
+// header line "# id x y z radius", then one particle a line, SI units, the shortest text that reads
+// back to the same double (fmt's {}), so a write then a read gives the same bits.
 #include <string>
 
 #include "agglo/engine/particles.hpp"

@@ -138,8 +138,8 @@ struct StudyConfig {
   // the points are impacts (run.experiment = "impact") of every granule at each pair, the other
   // list taking impact.velocity or impact.angle when empty.
   std::vector<double> impact_velocity, impact_angle;
-  int jobs = 0;                    // concurrent points, >= 0; 0: from the machine (study/share)
-  int threads_per_job = 0;         // >= 0; 0: from the machine
+  int jobs = 0;             // concurrent points, >= 0; 0: from the machine (study/share)
+  int threads_per_job = 0;  // >= 0; 0: from the machine
   // Liquid amounts to sweep, each "volume_ratio=X" or "debonding_distance=X" (empty: the
   // configured [liquid] only); every amount shares its (size ratio, sample)'s packing and granule.
   std::vector<std::string> liquid;

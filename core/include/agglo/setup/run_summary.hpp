@@ -1,9 +1,9 @@
 #pragma once
-// What agglo-compress reports of one test (summary.json, docs/apps.md "The experiment, step by step"),
-// as one type: the writer (CompressionTest::summary()) fills it, the readers (agglo-compress's
-// picture, agglo-run's outcome, agglo-study's runner, tables and trends) read it through
-// from_json(), so every field a program relies on has one name and one type, written here once
-// (kNumbers, kCounts).
+// What agglo-compress reports of one test (summary.json, docs/apps.md "The experiment, step by
+// step"), as one type: the writer (CompressionTest::summary()) fills it, the readers
+// (agglo-compress's picture, agglo-run's outcome, agglo-study's runner, tables and trends) read it
+// through from_json(), so every field a program relies on has one name and one type, written here
+// once (kNumbers, kCounts).
 #include <array>
 #include <cmath>
 #include <cstdint>
