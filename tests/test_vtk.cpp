@@ -614,6 +614,13 @@ std::unique_ptr<Simulation> two_colour_scene() {
   return sim;
 }
 
+vtkSmartPointer<vtkImageData> read_png(const std::string& path) {
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  return reader->GetOutput();
+}
+
 TEST(Render, DrawsAPictureOfTheRequestedSizeWithBothForceColours) {
   if (!can_render()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: agglo-render cannot draw here";
   TempDir dir("render");
@@ -624,10 +631,7 @@ TEST(Render, DrawsAPictureOfTheRequestedSizeWithBothForceColours) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(fs::exists(png)) << r.output;
 
-  vtkNew<vtkPNGReader> reader;
-  reader->SetFileName(png.c_str());
-  reader->Update();
-  vtkImageData* image = reader->GetOutput();
+  const vtkSmartPointer<vtkImageData> image = read_png(png);
   int dims[3];
   image->GetDimensions(dims);
   EXPECT_EQ(dims[0], 320);
@@ -662,10 +666,7 @@ TEST(Render, DrawsAPictureOfTheRequestedSizeWithBothForceColours) {
 // Calls f(x, y, rgb) for each pixel of `png` left of the colour bar (the right 18 %).
 template <class F>
 void for_each_pixel(const std::string& png, F f) {
-  vtkNew<vtkPNGReader> reader;
-  reader->SetFileName(png.c_str());
-  reader->Update();
-  vtkImageData* image = reader->GetOutput();
+  const vtkSmartPointer<vtkImageData> image = read_png(png);
   int dims[3];
   image->GetDimensions(dims);
   const int channels = image->GetNumberOfScalarComponents();

@@ -192,6 +192,42 @@ std::string tail(const fs::path& log) {
 
 }  // namespace
 
+std::string draw_figures(const fs::path& out, std::vector<Figure>& figures,
+                         const std::string& gnuplot) {
+  const std::string program = app::find_program(gnuplot);
+  if (program.empty())
+    return fmt::format(
+        "gnuplot not found ('{}'{}): the figures' data (.dat) and scripts (.gp) are written but "
+        "not the PNGs; install Debian's gnuplot-nox (scripts/setup does), then rerun the same "
+        "agglo-study command (finished points are not run again) or run `gnuplot <figure>.gp` "
+        "in {}",
+        gnuplot, gnuplot.find('/') == std::string::npos ? " on PATH" : "", out.string());
+  const fs::path log = out / "gnuplot.log";
+  fs::remove(log);
+  std::vector<std::string> failures;
+  for (Figure& f : figures) {
+    if (!f.has_data) continue;
+    const int code = app::run_gnuplot(program, out, f.name, log);
+    if (code == 0) {
+      f.drawn = true;
+    } else {
+      failures.push_back(code < 0
+                             ? fmt::format("{}: {} could not start", f.name, program)
+                             : fmt::format("{}: {} exit {}: {}", f.name, program, code, tail(log)));
+    }
+  }
+  std::string problem;
+  if (!failures.empty()) {
+    problem = "gnuplot failed on ";
+    for (std::size_t i = 0; i < failures.size(); ++i)
+      problem += (i ? "; " : "") + failures[i];
+    problem += fmt::format(" (messages in {})", log.string());
+  } else if (fs::exists(log) && fs::file_size(log) == 0) {
+    fs::remove(log);
+  }
+  return problem;
+}
+
 FigureResult make_figures(const fs::path& out, const Grid& grid,
                           const std::vector<GridPoint>& points, const std::vector<RunRecord>& runs,
                           const std::string& gnuplot) {
@@ -203,38 +239,7 @@ FigureResult make_figures(const fs::path& out, const Grid& grid,
     result.turned_off = true;
     return result;
   }
-  const std::string program = app::find_program(gnuplot);
-  if (program.empty()) {
-    result.problem = fmt::format(
-        "gnuplot not found ('{}'{}): the figures' data (.dat) and scripts (.gp) are written but "
-        "not the PNGs; install Debian's gnuplot-nox (scripts/setup does), then rerun the same "
-        "agglo-study command (finished points are not run again) or run `gnuplot <figure>.gp` "
-        "in {}",
-        gnuplot, gnuplot.find('/') == std::string::npos ? " on PATH" : "", out.string());
-    return result;
-  }
-  const fs::path log = out / "gnuplot.log";
-  fs::remove(log);
-  std::vector<std::string> failures;
-  for (Figure& f : result.figures) {
-    if (!f.has_data) continue;
-    const int code = app::run_gnuplot(program, out, f.name, log);
-    if (code == 0) {
-      f.drawn = true;
-    } else {
-      failures.push_back(code < 0
-                             ? fmt::format("{}: {} could not start", f.name, program)
-                             : fmt::format("{}: {} exit {}: {}", f.name, program, code, tail(log)));
-    }
-  }
-  if (!failures.empty()) {
-    result.problem = "gnuplot failed on ";
-    for (std::size_t i = 0; i < failures.size(); ++i)
-      result.problem += (i ? "; " : "") + failures[i];
-    result.problem += fmt::format(" (messages in {})", log.string());
-  } else if (fs::exists(log) && fs::file_size(log) == 0) {
-    fs::remove(log);
-  }
+  result.problem = draw_figures(out, result.figures, gnuplot);
   return result;
 }
 

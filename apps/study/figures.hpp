@@ -36,4 +36,9 @@ FigureResult make_figures(const std::filesystem::path& out, const Grid& grid,
                           const std::vector<GridPoint>& points, const std::vector<RunRecord>& runs,
                           const std::string& gnuplot);
 
+// Runs `gnuplot` (a name looked up on PATH, or a path) on the script of each figure with data in
+// `out`, marking those drawn; returns why some PNG is missing ("" if none is).
+std::string draw_figures(const std::filesystem::path& out, std::vector<Figure>& figures,
+                         const std::string& gnuplot);
+
 }  // namespace agglo::study

@@ -8,6 +8,7 @@
 #include "agglo/base/version.hpp"
 #include "agglo/io/atomic_file.hpp"
 #include "agglo/measures/fragments.hpp"
+#include "figures.hpp"
 #include "gnuplot.hpp"
 
 namespace agglo::study {
@@ -250,25 +251,10 @@ ImpactResults write_impact_results(const fs::path& out, const Config& config, co
   const std::vector<Curve> all = curves(points);
 
   fs::remove(out / (std::string(kFigure) + ".png"));  // never a picture of an earlier state
-  const bool has_data = write_figure(out, all);
-  if (has_data && gnuplot != "none") {
-    const std::string program = app::find_program(gnuplot);
-    const fs::path log = out / "gnuplot.log";
-    if (program.empty()) {
-      result.figure_problem = fmt::format(
-          "gnuplot not found ('{}'): {}.dat and {}.gp are written, not the PNG; install "
-          "Debian's gnuplot-nox (scripts/setup does) and rerun, or run `gnuplot {}.gp` in {}",
-          gnuplot, kFigure, kFigure, kFigure, out.string());
-    } else if (const int code = app::run_gnuplot(program, out, kFigure, log); code != 0) {
-      result.figure_problem =
-          fmt::format("{} {} on {}.gp (messages in {})",
-                      code < 0 ? "could not start" : fmt::format("exit {}", code), program, kFigure,
-                      log.string());
-    } else {
-      result.drawn = true;
-      if (fs::exists(log) && fs::file_size(log) == 0) fs::remove(log);
-    }
-  }
+  std::vector<Figure> figure = {{kFigure, "", write_figure(out, all), false}};
+  if (figure[0].has_data && gnuplot != "none")
+    result.figure_problem = draw_figures(out, figure, gnuplot);
+  result.drawn = figure[0].drawn;
 
   nlohmann::json list = nlohmann::json::array();
   for (const ImpactPoint& p : points) {
@@ -293,11 +279,6 @@ ImpactResults write_impact_results(const fs::path& out, const Config& config, co
                     {"velocity", h.velocity ? nlohmann::json(*h.velocity) : nullptr},
                     {"note", h.note}});
   }
-  nlohmann::json failures = nlohmann::json::array();
-  for (const FailedPoint& f : failed)
-    failures.push_back({{"run", f.name},
-                        {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
-                        {"message", f.message}});
   const nlohmann::json summary = {
       {"app", "agglo-study"},
       {"version", std::string(agglo::version())},
@@ -319,7 +300,7 @@ ImpactResults write_impact_results(const fs::path& out, const Config& config, co
        {{"drawn", result.drawn ? nlohmann::json::array({std::string(kFigure) + ".png"})
                                : nlohmann::json::array()},
         {"problem", result.figure_problem}}},
-      {"failures", std::move(failures)}};
+      {"failures", failures_json(failed)}};
   write(out / "study.json", summary.dump(2) + "\n");
   write(out / "report.md",
         report(config, grid, all, runs, failed, result.drawn, result.figure_problem));

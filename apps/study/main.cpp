@@ -83,12 +83,7 @@ StudyResults write_results(const fs::path& out, const Config& config, const Grid
     if (f.drawn) drawn.push_back(f.name + ".png");
   result.drawn_any = !drawn.empty();
   summary["figures"] = {{"drawn", drawn}, {"problem", figures.problem}};
-  nlohmann::json failures = nlohmann::json::array();
-  for (const FailedPoint& f : failed)
-    failures.push_back({{"run", f.name},
-                        {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
-                        {"message", f.message}});
-  summary["failures"] = std::move(failures);
+  summary["failures"] = failures_json(failed);
   write_text(out / "study.json", summary.dump(2) + "\n");
   write_text(out / "report.md",
              report_markdown({&config, &grid, &points, &runs, &failed, &result.trends, &figures}));

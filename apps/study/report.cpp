@@ -8,6 +8,15 @@
 
 namespace agglo::study {
 
+nlohmann::json failures_json(const std::vector<FailedPoint>& failed) {
+  nlohmann::json failures = nlohmann::json::array();
+  for (const FailedPoint& f : failed)
+    failures.push_back({{"run", f.name},
+                        {"exit_code", f.exit_code ? nlohmann::json(*f.exit_code) : nullptr},
+                        {"message", f.message}});
+  return failures;
+}
+
 namespace {
 
 std::string mean_std(const Stat& s, const char* format = "{:.4g}") {

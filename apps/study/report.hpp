@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "figures.hpp"
 #include "trends.hpp"
 
@@ -17,6 +19,9 @@ struct FailedPoint {
   std::string message;                          // why
   std::optional<int> exit_code = std::nullopt;  // of its agglo-run, if it ran and ended
 };
+
+// study.json's "failures": one object a failed point (run, exit_code or null, message).
+nlohmann::json failures_json(const std::vector<FailedPoint>& failed);
 
 struct ReportInput {
   const Config* config = nullptr;
