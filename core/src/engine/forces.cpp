@@ -1,9 +1,12 @@
 #include "agglo/engine/forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "agglo/base/reduce.hpp"
+#include "agglo/base/thread_share.hpp"
+#include "agglo/base/vector_clones.hpp"
 #include "agglo/engine/pair_coefficients.hpp"
 #include "agglo/laws/bridge_laws.hpp"
 #include "agglo/laws/contact.hpp"
@@ -18,15 +21,6 @@ namespace {
 inline double pick(bool condition, double a, double b) {
   return condition ? a : b;
 }
-
-// The AVX2 and baseline clones of a function template (as of the plain kernels below). Clang
-// does not multiversion templates ("not yet supported"): its builds (the fuzz preset) take the
-// baseline, which gives the same bits.
-#if defined(__clang__)
-#define AGGLO_TEMPLATE_CLONES
-#else
-#define AGGLO_TEMPLATE_CLONES __attribute__((target_clones("avx2", "default")))
-#endif
 
 // Pairs per unit of work of the threaded kernels: small enough to share out evenly, large enough
 // for the vector loop inside.
@@ -59,9 +53,8 @@ struct ChunkScratch {
 
 // The contact arithmetic of the `count` pairs from pair `begin` on. A function of its own, with
 // every array a restrict parameter: inside an OpenMP region GCC would reload the arrays through
-// the region's shared data and not vectorise. The loops need gathers (x[i], x[j]), which x86-64's
-// baseline lacks: an AVX2 clone is built beside the baseline one and the loader picks the one the
-// processor runs. Both give the same bits (no FMA contraction: -ffp-contract=off).
+// the region's shared data and not vectorise. Built for AVX-512, AVX2 and the baseline, which give
+// the same bits (base/vector_clones.hpp).
 //
 // Three passes over the chunk instead of one loop: the geometry and the contact point's
 // velocity; the normal force, the spring and the trial tangential force; the Coulomb test and the
@@ -281,7 +274,7 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
 // force. Only runs with a viscosity (the paper's model has none), so it reads the velocities
 // again rather than have the contact passes keep v_n for it: v_n = (v_j - v_i) . n, spin having
 // no part along n.
-__attribute__((target_clones("avx2", "default"))) void lubrication_forces_of_chunk(
+AGGLO_VECTOR_CLONES void lubrication_forces_of_chunk(
     std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
     const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
     const double* __restrict bond_volume, const double* __restrict lubrication,
@@ -381,8 +374,8 @@ void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForce
   const double* __restrict tx = f.tx.data();
   const double* __restrict ty = f.ty.data();
   const double* __restrict tz = f.tz.data();
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  const IndexRange share = thread_share(n);
+  for (std::size_t i = share.begin; i < share.end; ++i) {
     double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0;
     for (int e = start[i]; e < start[i + 1]; ++e) {
       const int q = pair[e];
@@ -448,18 +441,20 @@ void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
                              std::vector<WallContacts>& contacts,
                              const std::vector<WallCandidates>& candidates, const ContactParams& c,
                              double spring_dt) {
+  const IndexRange share = thread_share(p.size());
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const PlanarWall& wall = walls[w];
     WallContacts& wc = contacts[w];
     const std::vector<int>& near = candidates[w].particles;
-    const std::size_t count = near.size();
     // Seen from the particle (i), the wall (j) lies along -normal.
     const Vec3 nw = -wall.normal;
-    // Shared out among the team: each candidate is a particle of its own, and the loop's barrier
-    // keeps the walls in order for a particle that touches two (a corner of a box).
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < count; ++k) {
-      const int i = near[k];
+    // Each thread the candidates in its share of the particles (the list is ascending): a particle
+    // that touches two walls (a corner of a box) takes them in wall order from the one thread
+    // that also summed its pairs, so no barrier is needed between the walls or before them.
+    const auto from = std::lower_bound(near.begin(), near.end(), static_cast<int>(share.begin));
+    const auto to = std::lower_bound(from, near.end(), static_cast<int>(share.end));
+    for (auto k = from; k != to; ++k) {
+      const int i = *k;
       const double r = p.radius[i];
       const double h = wall.gap(p.position(i), r);
       if (!(h < 0.0)) {
@@ -512,11 +507,13 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
       c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
         add_wall_forces_of_laws<Normal, Tangential>(p, walls, contacts, candidates, c, spring_dt);
       });
+}
+
+void sum_wall_forces(std::vector<PlanarWall>& walls, const std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates) {
   // Each wall's total in the blocks of ordered_sum() (reduce.hpp), each summed in particle order:
   // the particles off a list hold zeros, which change no sum, so this is the sum over every
-  // particle, bit for bit, for any thread count. One thread, after every wall's loop (one barrier
-  // a wall and this one, not two a wall); the others wait at the end of the single.
-#pragma omp single
+  // particle, bit for bit, for any thread count.
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const WallContacts& wc = contacts[w];
     const std::vector<int>& near = candidates[w].particles;
@@ -537,9 +534,8 @@ void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
 }
 
 void add_body_acceleration(ParticleStore& p, Vec3 g) {
-  const std::size_t n = p.size();
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  const IndexRange share = thread_share(p.size());
+  for (std::size_t i = share.begin; i < share.end; ++i) {
     const double m = 1.0 / p.inv_mass[i];
     p.fx[i] += m * g.x;
     p.fy[i] += m * g.y;

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "agglo/base/errors.hpp"
+#include "agglo/base/thread_share.hpp"
 
 namespace agglo {
 
@@ -83,8 +84,9 @@ void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wa
   pair_forces_.resize(pairs_.size());
   update_wall_candidates(particles_, pairs_, walls_, wall_state, wall_candidates_);
   const bool gravity = norm2(gravity_) > 0.0;
-  // One parallel region for the whole force phase: each phase is a worksharing loop of the team
-  // (forces.hpp), so a step wakes the threads twice, not once per loop.
+  // One parallel region for the whole force phase, with one barrier inside: after the pair
+  // kernel, whose forces the gather reads across the threads' shares. The per-particle phases
+  // after it run on each thread's own share with no barrier between them (forces.hpp).
 #pragma omp parallel
   {
     compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
@@ -94,6 +96,7 @@ void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wa
     if (gravity) add_body_acceleration(particles_, gravity_);
     if (then_kick) half_kick();
   }
+  sum_wall_forces(walls_, wall_state, wall_candidates_);
 }
 
 void Simulation::set_gravity(Vec3 gravity) {
@@ -161,10 +164,10 @@ void Simulation::half_kick() {
 template <class Masses>
 void Simulation::half_kick_with(const Masses& masses) {
   ParticleStore& p = particles_;
-  const std::size_t n = p.size();
   const double h = 0.5 * dt_;
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n; ++i)
+  // The calling thread's share, as the force phase's per-particle loops (forces.hpp): no barrier.
+  const IndexRange share = thread_share(p.size());
+  for (std::size_t i = share.begin; i < share.end; ++i)
     kick(p, masses, i, h);
 }
 

@@ -8,6 +8,7 @@
 
 #include "agglo/base/errors.hpp"
 #include "agglo/base/reduce.hpp"
+#include "agglo/base/vector_clones.hpp"
 #include "agglo/engine/stepper.hpp"
 #include "agglo/laws/contact_law.hpp"
 #include "agglo/measures/measure.hpp"
@@ -45,8 +46,8 @@ std::size_t bond_count(std::size_t m, Gap gap, double total_volume, double conta
 struct WindowCounts {
   std::size_t below = 0, above = 0;
 };
-__attribute__((target_clones("avx2", "default"))) WindowCounts count_window(
-    const double* __restrict gap, std::size_t m, double lo, double hi) {
+AGGLO_VECTOR_CLONES WindowCounts count_window(const double* __restrict gap, std::size_t m,
+                                              double lo, double hi) {
   std::int64_t below = 0, above = 0;
   for (std::size_t q = 0; q < m; ++q) {
     below += gap[q] < lo;
@@ -78,10 +79,10 @@ struct BondChanges {
 
 // The uniform rule's V_b for pairs [begin, end): `volume` on the first N pairs in (gap, index)
 // order, those up to (last_gap, last), and 0 on the rest. A function of its own, so that it has
-// an AVX2 clone (the OpenMP loop around it would be built for the baseline only).
-__attribute__((target_clones("avx2", "default"))) BondChanges hand_out_volume(
-    const double* __restrict gap, double* __restrict v, std::size_t begin, std::size_t end,
-    double last_gap, std::int64_t last, double volume) {
+// its vector clones (the OpenMP loop around it would be built for the baseline only).
+AGGLO_VECTOR_CLONES BondChanges hand_out_volume(const double* __restrict gap, double* __restrict v,
+                                                std::size_t begin, std::size_t end, double last_gap,
+                                                std::int64_t last, double volume) {
   std::int64_t formed = 0, broken = 0;
   for (std::size_t q = begin; q < end; ++q) {
     const bool bonded =

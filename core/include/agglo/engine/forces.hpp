@@ -33,6 +33,12 @@ void compute_pair_forces(const ParticleStore& particles, const PairList& pairs,
                          const PairCoefficients& coefficients, PairState& state,
                          const ContactParams& params, double spring_dt, PairForces& out);
 
+// The per-particle phases below run, inside a parallel region, on the calling thread's share of
+// the particles (base/thread_share.hpp) and end without a barrier: each thread's particles go
+// through the gather, the walls, the body force and the kick in that order, and what a phase
+// reads of another thread's particles (the pair forces) was written before the pair kernel's
+// barrier. Outside a region they run on every particle.
+
 // Sets every particle's force and torque to the sum of its pairs', in ascending pair order.
 void gather_pair_forces(ParticleStore& particles, const PairList& pairs, const PairForces& forces);
 
@@ -43,13 +49,16 @@ void update_wall_candidates(const ParticleStore& particles, const PairList& pair
                             std::vector<WallContacts>& contacts,
                             std::vector<WallCandidates>& candidates);
 
-// Adds the wall contacts of the candidates to the particles' forces and torques and sets each
-// wall's total force. Called by every thread of a parallel region (or outside one): a worksharing
-// loop per wall, in wall order.
+// Adds the wall contacts of the candidates to the particles' forces and torques, wall by wall,
+// and keeps each contact's force on the wall in `contacts`.
 void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
                      std::vector<WallContacts>& contacts,
                      const std::vector<WallCandidates>& candidates, const ContactParams& params,
                      double spring_dt);
+
+// Sets each wall's total force from its contacts' (after add_wall_forces, outside the region).
+void sum_wall_forces(std::vector<PlanarWall>& walls, const std::vector<WallContacts>& contacts,
+                     const std::vector<WallCandidates>& candidates);
 
 // Adds m g to every particle's force.
 void add_body_acceleration(ParticleStore& particles, Vec3 acceleration);

@@ -112,8 +112,9 @@ class Simulation {
   static std::unique_ptr<Simulation> load(io::BinaryReader& in);
 
  private:
-  // The second half kick, a worksharing loop: every thread of the calling team runs it (the force
-  // phase's team when dry; a team of its own after the liquid update when wet).
+  // The second half kick of the calling thread's share of the particles (forces.hpp): every
+  // thread of the calling team runs it (the force phase's team when dry; a team of its own after
+  // the liquid update when wet).
   void half_kick();
   // The first half kick and the drift; true when the pair list must be rebuilt.
   bool kick_and_drift();
