@@ -118,7 +118,7 @@ TEST(Fragments, BondsAndContactsJoinAScenesParticlesButNotANearMissWithoutLiquid
   PairState state;
   state.reset(pairs.size());
   PairForces forces;
-  forces.resize(pairs.size());
+  forces.resize(pairs.size(), p.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const int i = pairs.first[k], j = pairs.second[k];
     forces.gap[k] = std::hypot(p.x[j] - p.x[i], p.y[j] - p.y[i], p.z[j] - p.z[i]) - 2 * r;

@@ -190,7 +190,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   const PairState before = state;
   const double dt = 1e-9;
   PairForces out;
-  out.resize(pairs.size());
+  out.resize(pairs.size(), p.size());
   compute_pair_forces(p, pairs, coefficients, state, c, dt, out);
 
   for (std::size_t q = 0; q < pairs.size(); ++q) {
@@ -245,7 +245,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   }
   const PairState before_again = again;
   PairForces out2;
-  out2.resize(pairs.size());
+  out2.resize(pairs.size(), p.size());
   compute_pair_forces(p, pairs, coefficients, again, c, dt, out2);
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     const Reference r = reference(p, pairs.first[q], pairs.second[q], c,
@@ -273,7 +273,7 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
   coefficients.update(p, pairs, c);
   uniform.reset(pairs.size());
   std::fill(uniform.bond_volume.begin(), uniform.bond_volume.end(), kUniformVolume);
-  out2.resize(pairs.size());
+  out2.resize(pairs.size(), p.size());
   compute_pair_forces(p, pairs, coefficients, uniform, c, dt, out2);
   std::size_t stretched_after_rebuild = 0;
   for (std::size_t q = 0; q < pairs.size(); ++q) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <immintrin.h>
+
 #include "agglo/base/reduce.hpp"
 #include "agglo/base/thread_share.hpp"
 #include "agglo/base/vector_clones.hpp"
@@ -26,20 +28,143 @@ inline double pick(bool condition, double a, double b) {
 // for the vector loop inside.
 constexpr std::size_t kPairBlock = 512;
 
+// Pairs a chunk of contact_forces_of_block() takes through its three passes. The chunk's
+// particles (20 KB) and the values handed from one pass to the next (a dozen buffers of this
+// length, 12 KB), all on the stack, stay in L1 cache.
+constexpr std::size_t kChunkPairs = 128;
+
+// The two particles of each pair of a chunk, field by field: what pass 1 reads, loaded from the
+// particle rows (particle_rows()) by load_pair_particles().
+struct ChunkParticles {
+  alignas(64) double xi[kChunkPairs], yi[kChunkPairs], zi[kChunkPairs], ri[kChunkPairs];
+  alignas(64) double vxi[kChunkPairs], vyi[kChunkPairs], vzi[kChunkPairs];
+  alignas(64) double wxi[kChunkPairs], wyi[kChunkPairs], wzi[kChunkPairs];
+  alignas(64) double xj[kChunkPairs], yj[kChunkPairs], zj[kChunkPairs], rj[kChunkPairs];
+  alignas(64) double vxj[kChunkPairs], vyj[kChunkPairs], vzj[kChunkPairs];
+  alignas(64) double wxj[kChunkPairs], wyj[kChunkPairs], wzj[kChunkPairs];
+};
+
+// A particle's row: x, y, z, R, vx, vy, vz, 0 in its first 64 bytes, wx, wy, wz and zeros in the
+// next. One row is two cache lines, where the same fields of the structure of arrays are ten.
+constexpr std::size_t kRow = 16;
+
 }  // namespace
 
-void PairForces::resize(std::size_t pairs) {
+void PairForces::resize(std::size_t pairs, std::size_t particles) {
   for (auto* f : {&fx, &fy, &fz, &nx, &ny, &nz, &tx, &ty, &tz, &normal, &capillary, &gap})
     f->resize(pairs);
   sliding.resize(pairs);
+  particle_rows.resize(kRow * particles);  // the zeros between the fields are never written
 }
 
 namespace {
 
-// Pairs a chunk of contact_forces_of_block() takes through its three passes. The values handed
-// from one pass to the next (a dozen buffers of this length on the stack, 12 KB) stay in L1
-// cache.
-constexpr std::size_t kChunkPairs = 128;
+// The particles of the chunk's pairs from the pair `from` of the chunk on, one field at a time:
+// the portable loader, and the tail of the vector one.
+inline void load_pair_particles_scalar(std::size_t begin, std::size_t from, std::size_t count,
+                                       const int* __restrict first, const int* __restrict second,
+                                       const double* __restrict rows, ChunkParticles& c) {
+  for (std::size_t k = from; k < count; ++k) {
+    const double* a = rows + kRow * static_cast<std::size_t>(first[begin + k]);
+    const double* b = rows + kRow * static_cast<std::size_t>(second[begin + k]);
+    c.xi[k] = a[0], c.yi[k] = a[1], c.zi[k] = a[2], c.ri[k] = a[3];
+    c.vxi[k] = a[4], c.vyi[k] = a[5], c.vzi[k] = a[6];
+    c.wxi[k] = a[8], c.wyi[k] = a[9], c.wzi[k] = a[10];
+    c.xj[k] = b[0], c.yj[k] = b[1], c.zj[k] = b[2], c.rj[k] = b[3];
+    c.vxj[k] = b[4], c.vyj[k] = b[5], c.vzj[k] = b[6];
+    c.wxj[k] = b[8], c.wyj[k] = b[9], c.wzj[k] = b[10];
+  }
+}
+
+// Fills `c` with the chunk's particles. Two versions, chosen at load time for the processor
+// (GCC's function multiversioning): copies, and with AVX-512 eight rows at a time turned into
+// eight fields in registers. Both copy the same doubles: pass 1's bits do not depend on which ran.
+__attribute__((target("default"))) void load_pair_particles(std::size_t begin, std::size_t count,
+                                                            const int* __restrict first,
+                                                            const int* __restrict second,
+                                                            const double* __restrict rows,
+                                                            ChunkParticles& c) {
+  load_pair_particles_scalar(begin, 0, count, first, second, rows, c);
+}
+
+// GCC 12's AVX-512 headers start some intrinsics from a self-initialised `__Y`, which its own
+// -Wmaybe-uninitialized then reports where they are inlined: a known false alarm, silenced here.
+#if !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// Eight 64-byte rows (one a pair, of the side `index` names) as eight vectors of one field each:
+// an 8 x 8 transpose in three rounds of shuffles. Hardware gathers are slower here than the
+// loads they replace (AMD's cores: 17.5 cycles for eight doubles); eight loads and 24 shuffles
+// fetch eight fields of eight pairs.
+__attribute__((target("avx512f"))) inline void transpose_rows(const double* __restrict rows,
+                                                              const int* __restrict index,
+                                                              std::size_t offset, __m512d out[8]) {
+  __m512d r[8];
+  for (int k = 0; k < 8; ++k)
+    r[k] = _mm512_load_pd(rows + kRow * static_cast<std::size_t>(index[k]) + offset);
+  __m512d t[8];
+  for (int k = 0; k < 4; ++k) {
+    t[2 * k] = _mm512_unpacklo_pd(r[2 * k], r[2 * k + 1]);
+    t[2 * k + 1] = _mm512_unpackhi_pd(r[2 * k], r[2 * k + 1]);
+  }
+  const __m512i even = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+  const __m512i odd = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  __m512d u[8];
+  for (int h = 0; h < 2; ++h) {                                               // rows 0-3, then 4-7
+    u[4 * h + 0] = _mm512_permutex2var_pd(t[4 * h + 0], even, t[4 * h + 2]);  // fields 0, 4
+    u[4 * h + 1] = _mm512_permutex2var_pd(t[4 * h + 0], odd, t[4 * h + 2]);   // fields 2, 6
+    u[4 * h + 2] = _mm512_permutex2var_pd(t[4 * h + 1], even, t[4 * h + 3]);  // fields 1, 5
+    u[4 * h + 3] = _mm512_permutex2var_pd(t[4 * h + 1], odd, t[4 * h + 3]);   // fields 3, 7
+  }
+  out[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x44);
+  out[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xEE);
+  out[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x44);
+  out[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xEE);
+  out[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x44);
+  out[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xEE);
+  out[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x44);
+  out[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xEE);
+}
+
+__attribute__((target("avx512f"))) void load_pair_particles(std::size_t begin, std::size_t count,
+                                                            const int* __restrict first,
+                                                            const int* __restrict second,
+                                                            const double* __restrict rows,
+                                                            ChunkParticles& c) {
+  const std::size_t whole = count - count % 8;
+  for (std::size_t k = 0; k < whole; k += 8) {
+    __m512d f[8];
+    transpose_rows(rows, first + begin + k, 0, f);
+    _mm512_store_pd(c.xi + k, f[0]);
+    _mm512_store_pd(c.yi + k, f[1]);
+    _mm512_store_pd(c.zi + k, f[2]);
+    _mm512_store_pd(c.ri + k, f[3]);
+    _mm512_store_pd(c.vxi + k, f[4]);
+    _mm512_store_pd(c.vyi + k, f[5]);
+    _mm512_store_pd(c.vzi + k, f[6]);
+    transpose_rows(rows, first + begin + k, 8, f);
+    _mm512_store_pd(c.wxi + k, f[0]);
+    _mm512_store_pd(c.wyi + k, f[1]);
+    _mm512_store_pd(c.wzi + k, f[2]);
+    transpose_rows(rows, second + begin + k, 0, f);
+    _mm512_store_pd(c.xj + k, f[0]);
+    _mm512_store_pd(c.yj + k, f[1]);
+    _mm512_store_pd(c.zj + k, f[2]);
+    _mm512_store_pd(c.rj + k, f[3]);
+    _mm512_store_pd(c.vxj + k, f[4]);
+    _mm512_store_pd(c.vyj + k, f[5]);
+    _mm512_store_pd(c.vzj + k, f[6]);
+    transpose_rows(rows, second + begin + k, 8, f);
+    _mm512_store_pd(c.wxj + k, f[0]);
+    _mm512_store_pd(c.wyj + k, f[1]);
+    _mm512_store_pd(c.wzj + k, f[2]);
+  }
+  load_pair_particles_scalar(begin, whole, count, first, second, rows, c);
+}
+#if !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // What one pass of a chunk leaves for the next, per pair of the chunk.
 struct ChunkScratch {
@@ -72,30 +197,27 @@ struct ChunkScratch {
 // read only where a law has them (the arrays are empty otherwise).
 template <class Normal, class Tangential>
 AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
-    std::size_t begin, std::size_t count, const int* __restrict first, const int* __restrict second,
-    const double* __restrict x, const double* __restrict y, const double* __restrict z,
-    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
-    const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
-    const double* __restrict radius, const double* __restrict gamma_n,
-    const double* __restrict gamma_t, const double* __restrict normal_constant,
-    const double* __restrict tangential_constant, double* __restrict spring_x,
-    double* __restrict spring_y, double* __restrict spring_z, double* __restrict fx,
-    double* __restrict fy, double* __restrict fz, double* __restrict nx, double* __restrict ny,
-    double* __restrict nz, double* __restrict tx, double* __restrict ty, double* __restrict tz,
-    double* __restrict normal, double* __restrict capillary, double* __restrict gap,
-    std::int64_t* __restrict sliding, double k_n, double k_t, double friction, double spring_dt) {
+    std::size_t begin, std::size_t count, const ChunkParticles& __restrict c,
+    const double* __restrict gamma_n, const double* __restrict gamma_t,
+    const double* __restrict normal_constant, const double* __restrict tangential_constant,
+    double* __restrict spring_x, double* __restrict spring_y, double* __restrict spring_z,
+    double* __restrict fx, double* __restrict fy, double* __restrict fz, double* __restrict nx,
+    double* __restrict ny, double* __restrict nz, double* __restrict tx, double* __restrict ty,
+    double* __restrict tz, double* __restrict normal, double* __restrict capillary,
+    double* __restrict gap, std::int64_t* __restrict sliding, double k_n, double k_t,
+    double friction, double spring_dt) {
   ChunkScratch s;
   // Pass 1: n, h and the velocity of j relative to i at the contact point
   // (docs/model.md#contact-geometry).
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t q = begin + k;
-    const int i = first[q], j = second[q];
-    const double ri = radius[i], rj = radius[j];
-    const Vec3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
+    const double ri = c.ri[k], rj = c.rj[k];
+    const Vec3 d{c.xj[k] - c.xi[k], c.yj[k] - c.yi[k], c.zj[k] - c.zi[k]};
     const double dist = norm(d);
     const Vec3 n = (1.0 / dist) * d;
-    const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
-    const Vec3 vc = Vec3{vx[j] - vx[i], vy[j] - vy[i], vz[j] - vz[i]} - cross(rj * wj + ri * wi, n);
+    const Vec3 wi{c.wxi[k], c.wyi[k], c.wzi[k]}, wj{c.wxj[k], c.wyj[k], c.wzj[k]};
+    const Vec3 vc = Vec3{c.vxj[k] - c.vxi[k], c.vyj[k] - c.vyi[k], c.vzj[k] - c.vzi[k]} -
+                    cross(rj * wj + ri * wi, n);
     const double vn = dot(vc, n);
     const Vec3 vt = vc - vn * n;
     nx[q] = n.x;
@@ -306,15 +428,16 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
   // The sliding flags as 64-bit lanes: a byte store in the vector loop would make GCC take 32
   // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
   alignas(64) std::int64_t sliding[kChunkPairs];
+  ChunkParticles particles;
   for (std::size_t from = begin; from < end; from += kChunkPairs) {
     const std::size_t count = std::min(end - from, kChunkPairs);
+    load_pair_particles(from, count, pairs.first.data(), pairs.second.data(),
+                        out.particle_rows.data(), particles);
     contact_forces_of_chunk<Normal, Tangential>(
-        from, count, pairs.first.data(), pairs.second.data(), p.x.data(), p.y.data(), p.z.data(),
-        p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-        p.radius.data(), coeff.gamma_n.data(), coeff.gamma_t.data(), coeff.normal_constant.data(),
-        coeff.tangential_constant.data(), state.spring_x.data(), state.spring_y.data(),
-        state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(), out.nx.data(),
-        out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
+        from, count, particles, coeff.gamma_n.data(), coeff.gamma_t.data(),
+        coeff.normal_constant.data(), coeff.tangential_constant.data(), state.spring_x.data(),
+        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
+        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
         out.normal.data(), out.capillary.data(), out.gap.data(), sliding, c.k_n, c.k_t, c.friction,
         spring_dt);
     for (std::size_t k = 0; k < count; ++k)
@@ -344,6 +467,19 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
   if (coeff.bond_scale.size() != np || coeff.bond_scale_volume.size() != np)
     throw std::logic_error(
         "compute_pair_forces: PairCoefficients::update() not called for the list");
+  if (out.particle_rows.size() != kRow * p.size())
+    throw std::logic_error(
+        "compute_pair_forces: PairForces::resize() not called for the particles");
+  // The particles as rows, each thread its share, before any thread reads them.
+  const IndexRange share = thread_share(p.size());
+  double* __restrict rows = out.particle_rows.data();
+  for (std::size_t i = share.begin; i < share.end; ++i) {
+    double* row = rows + kRow * i;
+    row[0] = p.x[i], row[1] = p.y[i], row[2] = p.z[i], row[3] = p.radius[i];
+    row[4] = p.vx[i], row[5] = p.vy[i], row[6] = p.vz[i];
+    row[8] = p.wx[i], row[9] = p.wy[i], row[10] = p.wz[i];
+  }
+#pragma omp barrier
   // The laws chosen once, outside the loop; each thread of the team chooses the same.
   with_contact_laws(
       c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {

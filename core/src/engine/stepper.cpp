@@ -70,7 +70,7 @@ void Simulation::rebuild_pairs() {
 
 void Simulation::evaluate_pair_forces(PairState& state, double spring_dt) {
   pair_coefficients_.update(particles_, pairs_, params_);
-  pair_forces_.resize(pairs_.size());
+  pair_forces_.resize(pairs_.size(), particles_.size());
 #pragma omp parallel
   {
     compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
@@ -81,7 +81,7 @@ void Simulation::evaluate_pair_forces(PairState& state, double spring_dt) {
 void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wall_state,
                                  double spring_dt, bool then_kick) {
   pair_coefficients_.update(particles_, pairs_, params_);
-  pair_forces_.resize(pairs_.size());
+  pair_forces_.resize(pairs_.size(), particles_.size());
   update_wall_candidates(particles_, pairs_, walls_, wall_state, wall_candidates_);
   const bool gravity = norm2(gravity_) > 0.0;
   // One parallel region for the whole force phase, with one barrier inside: after the pair

@@ -21,7 +21,11 @@ struct PairForces {
   AlignedVector<double> capillary;   // f_c (N), <= 0
   AlignedVector<double> gap;         // h (m)
   AlignedVector<std::uint8_t> sliding;  // 1 where the Coulomb threshold was reached
-  void resize(std::size_t pairs);
+  // The kernel's copy of the particles, one 128-byte row each (position, radius, velocity, spin),
+  // made anew by every compute_pair_forces(): what it reads of two particles sits in four cache
+  // lines, not twenty.
+  AlignedVector<double> particle_rows;
+  void resize(std::size_t pairs, std::size_t particles);
 };
 
 // Evaluates every pair's force at the current positions and velocities: the contact force
