@@ -7,6 +7,7 @@
 
 #include "agglo/base/errors.hpp"
 #include "agglo/base/thread_share.hpp"
+#include "agglo/base/vector_clones.hpp"
 
 namespace agglo {
 
@@ -124,60 +125,91 @@ void Simulation::refresh_pair_forces() {
   evaluate_pair_forces(springs, 0.0);
 }
 
+// The kicks' 1/m and 1/I: the particles' own, or the scaled ones of compress.mass_scaling.
+struct KickMasses {
+  const double* inv_mass;
+  const double* inv_inertia;
+};
+
 namespace {
 
-// v += h F/m, w += h T/I for particle i: half a step's kick with h = dt/2. `Masses` gives the
-// kicks' 1/m and 1/I: the particles' own, or the scaled ones of compress.mass_scaling (a loop of
-// its own each, so that the real-mass loop is the one it always was).
-struct OwnMasses {
-  const ParticleStore& p;
-  double inv_mass(std::size_t i) const { return p.inv_mass[i]; }
-  double inv_inertia(std::size_t i) const { return p.inv_inertia[i]; }
-};
-struct ScaledMasses {
-  const double* kick_inv_mass;
-  const double* kick_inv_inertia;
-  double inv_mass(std::size_t i) const { return kick_inv_mass[i]; }
-  double inv_inertia(std::size_t i) const { return kick_inv_inertia[i]; }
+// v += h F/m, w += h T/I for particles [begin, end): half a step's kick with h = dt/2. A function
+// of its own with restrict arrays, so that it vectorises (inside an OpenMP region GCC reloads
+// the arrays through the region's shared data and does not).
+AGGLO_VECTOR_CLONES void kick_range(std::size_t begin, std::size_t end,
+                                    const double* __restrict inv_mass,
+                                    const double* __restrict inv_inertia,
+                                    const double* __restrict fx, const double* __restrict fy,
+                                    const double* __restrict fz, const double* __restrict tx,
+                                    const double* __restrict ty, const double* __restrict tz,
+                                    double* __restrict vx, double* __restrict vy,
+                                    double* __restrict vz, double* __restrict wx,
+                                    double* __restrict wy, double* __restrict wz, double h) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = h * inv_mass[i], b = h * inv_inertia[i];
+    vx[i] += a * fx[i];
+    vy[i] += a * fy[i];
+    vz[i] += a * fz[i];
+    wx[i] += b * tx[i];
+    wy[i] += b * ty[i];
+    wz[i] += b * tz[i];
+  }
+}
+
+// What the drift found: steps longer than the skin or not finite, and particles that moved more
+// than half a skin from where the pair list saw them (counts, so that the tests vectorise).
+struct DriftCounts {
+  std::int64_t diverged = 0, moved_too_far = 0;
 };
 
-template <class Masses>
-inline void kick(ParticleStore& p, const Masses& m, std::size_t i, double h) {
-  const double a = h * m.inv_mass(i), b = h * m.inv_inertia(i);
-  p.vx[i] += a * p.fx[i];
-  p.vy[i] += a * p.fy[i];
-  p.vz[i] += a * p.fz[i];
-  p.wx[i] += b * p.tx[i];
-  p.wy[i] += b * p.ty[i];
-  p.wz[i] += b * p.tz[i];
+// The drift x += dt v of particles [begin, end) after their first kick, with the blow-up guard
+// and the pair list's rebuild test (PairList::moved_too_far(), term for term) on the new
+// positions; `ref_x` null: no list positions to test against.
+AGGLO_VECTOR_CLONES DriftCounts drift_range(
+    std::size_t begin, std::size_t end, const double* __restrict vx, const double* __restrict vy,
+    const double* __restrict vz, double* __restrict x, double* __restrict y, double* __restrict z,
+    const double* __restrict ref_x, const double* __restrict ref_y, const double* __restrict ref_z,
+    double dt, double limit2, double reference_limit2) {
+  DriftCounts counts;
+  std::int64_t diverged = 0, moved = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
+    x[i] += dx;
+    y[i] += dy;
+    z[i] += dz;
+    diverged += !(dx * dx + dy * dy + dz * dz <= limit2);
+  }
+  if (ref_x != nullptr) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const double rx = x[i] - ref_x[i], ry = y[i] - ref_y[i], rz = z[i] - ref_z[i];
+      moved += !(rx * rx + ry * ry + rz * rz <= reference_limit2);
+    }
+  }
+  counts.diverged = diverged;
+  counts.moved_too_far = moved;
+  return counts;
+}
+
+void kick_share(ParticleStore& p, KickMasses m, double h) {
+  const IndexRange share = thread_share(p.size());
+  kick_range(share.begin, share.end, m.inv_mass, m.inv_inertia, p.fx.data(), p.fy.data(),
+             p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), p.vx.data(), p.vy.data(),
+             p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), h);
 }
 
 }  // namespace
 
-void Simulation::half_kick() {
-  if (mass_scale_.empty())
-    half_kick_with(OwnMasses{particles_});
-  else
-    half_kick_with(ScaledMasses{kick_inv_mass_.data(), kick_inv_inertia_.data()});
+KickMasses Simulation::kick_masses() const {
+  if (mass_scale_.empty()) return {particles_.inv_mass.data(), particles_.inv_inertia.data()};
+  return {kick_inv_mass_.data(), kick_inv_inertia_.data()};
 }
 
-template <class Masses>
-void Simulation::half_kick_with(const Masses& masses) {
-  ParticleStore& p = particles_;
-  const double h = 0.5 * dt_;
+void Simulation::half_kick() {
   // The calling thread's share, as the force phase's per-particle loops (forces.hpp): no barrier.
-  const IndexRange share = thread_share(p.size());
-  for (std::size_t i = share.begin; i < share.end; ++i)
-    kick(p, masses, i, h);
+  kick_share(particles_, kick_masses(), 0.5 * dt_);
 }
 
 bool Simulation::kick_and_drift() {
-  if (mass_scale_.empty()) return kick_and_drift_with(OwnMasses{particles_});
-  return kick_and_drift_with(ScaledMasses{kick_inv_mass_.data(), kick_inv_inertia_.data()});
-}
-
-template <class Masses>
-bool Simulation::kick_and_drift_with(const Masses& masses) {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double h = 0.5 * dt_, dt = dt_;
@@ -186,21 +218,24 @@ bool Simulation::kick_and_drift_with(const Masses& masses) {
   // The pair list's rebuild test rides on it too: one pass over the particles, not three.
   const double limit2 = skin_ * skin_;
   const bool known = pairs_.has_reference(n);
-  bool diverged = false, moved_too_far = !known;
-#pragma omp parallel for schedule(static) reduction(|| : diverged, moved_too_far)
-  for (std::size_t i = 0; i < n; ++i) {
-    kick(p, masses, i, h);
-    const double dx = dt * p.vx[i], dy = dt * p.vy[i], dz = dt * p.vz[i];
-    p.x[i] += dx;
-    p.y[i] += dy;
-    p.z[i] += dz;
-    diverged = diverged || !(dx * dx + dy * dy + dz * dz <= limit2);
-    if (known) moved_too_far = moved_too_far || pairs_.moved_too_far(i, p.x[i], p.y[i], p.z[i]);
+  const KickMasses masses = kick_masses();
+  std::int64_t diverged = 0, moved = 0;
+#pragma omp parallel reduction(+ : diverged, moved)
+  {
+    kick_share(p, masses, h);
+    const IndexRange share = thread_share(n);
+    const DriftCounts counts = drift_range(
+        share.begin, share.end, p.vx.data(), p.vy.data(), p.vz.data(), p.x.data(), p.y.data(),
+        p.z.data(), known ? pairs_.reference_x().data() : nullptr,
+        known ? pairs_.reference_y().data() : nullptr,
+        known ? pairs_.reference_z().data() : nullptr, dt, limit2, pairs_.rebuild_distance2());
+    diverged += counts.diverged;
+    moved += counts.moved_too_far;
   }
-  if (diverged) report_divergence();
+  if (diverged != 0) report_divergence();
   for (PlanarWall& w : walls_)
     w.point += dt * w.velocity;
-  return moved_too_far;
+  return !known || moved != 0;
 }
 
 void Simulation::report_divergence() const {

@@ -27,8 +27,11 @@ class PairList {
   bool has_reference(std::size_t particle_count) const { return ref_x_.size() == particle_count; }
   bool moved_too_far(std::size_t i, double x, double y, double z) const {
     const double dx = x - ref_x_[i], dy = y - ref_y_[i], dz = z - ref_z_[i];
-    return !(dx * dx + dy * dy + dz * dz <= 0.25 * skin_ * skin_);
+    return !(dx * dx + dy * dy + dz * dz <= rebuild_distance2());
   }
+  // The square of the distance from its build position past which a particle asks for a new
+  // list: (skin/2)^2.
+  double rebuild_distance2() const { return 0.25 * skin_ * skin_; }
 
   // The positions of the last build (m), from which the same list is built again (checkpoints).
   const AlignedVector<double>& reference_x() const { return ref_x_; }

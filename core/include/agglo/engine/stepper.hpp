@@ -23,6 +23,8 @@
 
 namespace agglo {
 
+struct KickMasses;  // stepper.cpp
+
 namespace io {
 class BinaryWriter;
 class BinaryReader;
@@ -118,11 +120,8 @@ class Simulation {
   void half_kick();
   // The first half kick and the drift; true when the pair list must be rebuilt.
   bool kick_and_drift();
-  // The two above with the kicks' masses (stepper.cpp: the particles' own, or scaled).
-  template <class Masses>
-  void half_kick_with(const Masses& masses);
-  template <class Masses>
-  bool kick_and_drift_with(const Masses& masses);
+  // The kicks' 1/m and 1/I: the particles' own, or the scaled ones of set_mass_scale().
+  KickMasses kick_masses() const;
   [[noreturn]] void report_divergence() const;
   void rebuild_pairs();
   // Runs a liquid update (activation or a step's) and grants the pair-list ranges it asks for,
