@@ -283,9 +283,10 @@ TEST(Checkpoint, ResumedTestIsBitwiseTheUninterruptedOne) {
     auto resumed = CompressionTest::load(first.save(), "memory");
     EXPECT_EQ(resumed->simulation().mass_scale(), whole.simulation().mass_scale());
     EXPECT_EQ(whole.simulation().mass_scale().empty(), !mass_scaled);
-    if (mass_scaled)
+    if (mass_scaled) {
       for (double f : whole.simulation().mass_scale())
         EXPECT_GT(f, 9.0);
+    }
     run_to_end(whole);
     run_to_end(*resumed);
     ASSERT_EQ(whole.series().size(), resumed->series().size());
