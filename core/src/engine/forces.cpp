@@ -34,7 +34,7 @@ constexpr std::size_t kPairBlock = 512;
 constexpr std::size_t kChunkPairs = 128;
 
 // The two particles of each pair of a chunk, field by field: what pass 1 reads, loaded from the
-// particle rows (particle_rows()) by load_pair_particles().
+// particle rows (PairForces::particle_rows) by load_pair_particles().
 struct ChunkParticles {
   alignas(64) double xi[kChunkPairs], yi[kChunkPairs], zi[kChunkPairs], ri[kChunkPairs];
   alignas(64) double vxi[kChunkPairs], vyi[kChunkPairs], vzi[kChunkPairs];

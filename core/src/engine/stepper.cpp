@@ -170,7 +170,6 @@ AGGLO_VECTOR_CLONES DriftCounts drift_range(
     const double* __restrict vz, double* __restrict x, double* __restrict y, double* __restrict z,
     const double* __restrict ref_x, const double* __restrict ref_y, const double* __restrict ref_z,
     double dt, double limit2, double reference_limit2) {
-  DriftCounts counts;
   std::int64_t diverged = 0, moved = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const double dx = dt * vx[i], dy = dt * vy[i], dz = dt * vz[i];
@@ -185,9 +184,7 @@ AGGLO_VECTOR_CLONES DriftCounts drift_range(
       moved += !(rx * rx + ry * ry + rz * rz <= reference_limit2);
     }
   }
-  counts.diverged = diverged;
-  counts.moved_too_far = moved;
-  return counts;
+  return {diverged, moved};
 }
 
 void kick_share(ParticleStore& p, KickMasses m, double h) {
