@@ -15,6 +15,7 @@
 #include "agglo/engine/forces.hpp"
 #include "agglo/engine/pair_coefficients.hpp"
 #include "agglo/laws/bridge_laws.hpp"
+#include "agglo/laws/bridge_richefeu.hpp"
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact.hpp"
 #include "agglo/laws/contact_law.hpp"
@@ -284,6 +285,76 @@ TEST_P(PairKernel, EqualsTheContactLawsBitForBit) {
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_GT(stretched_after_rebuild, 10u);
+}
+
+// The paper's bridges where its exponential leaves the kernel's vector form (base/exponential.hpp:
+// 2^-54 <= |x| < 512): touching to the bit (h = 0, x = -0), nearly touching, and stretched so far
+// in units of their decay length (tiny bridges at their rupture distance) that e^x is tiny,
+// subnormal or 0. Each pair alone, at the paper's theta = 0: the kernel's f_c is the law's scalar
+// form to the bit, and -kappa R_g e^(-h / lambda) worked out here with std::exp.
+TEST(PairKernel, BridgesOutsideTheVectorExponentialTakeTheExactOne) {
+  ContactParams c;
+  c.contact_angle = 0.0;
+  c.bridge_law = bridge_law_index("richefeu");
+  const double kR = std::ldexp(1.0, -18);  // a power of two: two spheres touch to the bit
+  const double kPrefactor = 0.9;           // the default c_lambda
+  ASSERT_EQ(c.laws[kLambdaPrefactor], kPrefactor);
+  // (V_b, h / h_max) with h_max = V_b^(1/3) at theta = 0, and x = -h / lambda = -(h / h_max)
+  // sqrt(R_h) V_b^(-1/6) for equal spheres (R_h = R): x = -0 (touching), -3.7e-19 (one ulp of 2R
+  // apart under a large bridge), -1.6 and -3.2 (the table path), -195, -581, -618, -693 (e^x
+  // normal), -720 (subnormal) and -907 (0).
+  constexpr double kOneUlp = -1.0;  // a gap of one ulp of 2R
+  const std::vector<std::pair<double, double>> bonds = {
+      {1e-19, 0.0},  {1e-10, kOneUlp}, {1e-19, 0.5}, {1e-19, 1.0}, {1e-30, 0.9},
+      {2e-33, 0.95}, {1e-33, 0.9},     {5e-34, 0.9}, {4e-34, 0.9}, {1e-34, 0.9}};
+  ParticleStore p;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    // Side by side along y, each pair along x from 0: every gap to the same precision.
+    const double y = 20.0 * kR * static_cast<double>(k);
+    const double x = bonds[k].second == kOneUlp
+                         ? std::nextafter(2.0 * kR, 1.0)
+                         : 2.0 * kR + bonds[k].second * std::cbrt(bonds[k].first);
+    p.add(static_cast<std::int64_t>(2 * k), {0.0, y, 0.0}, kR, 2500.0);
+    p.add(static_cast<std::int64_t>(2 * k + 1), {x, y, 0.0}, kR, 2500.0);
+  }
+  PairList pairs;
+  pairs.build(p, 1e-6, 0.2 * kR);
+  ASSERT_EQ(pairs.size(), bonds.size());
+  PairCoefficients coefficients;
+  coefficients.update(p, pairs, c);
+  PairState state;
+  state.reset(pairs.size());
+  for (std::size_t q = 0; q < pairs.size(); ++q)
+    state.bond_volume[q] = bonds[static_cast<std::size_t>(pairs.first[q]) / 2].first;
+  PairForces out;
+  out.resize(pairs.size(), p.size());
+  compute_pair_forces(p, pairs, coefficients, state, c, 1e-9, out);
+  const double contact_force = -c.kappa * kR;  // -kappa sqrt(R R)
+  std::size_t outside = 0, subnormal = 0;
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const double v = state.bond_volume[q], h = out.gap[q];
+    SCOPED_TRACE(::testing::Message() << "V_b " << v << ", h " << h);
+    ASSERT_GE(h, 0.0);
+    ASSERT_TRUE(within_rupture_distance(h, v, 0.0));
+    const double x = -h / (kPrefactor * std::sqrt(v / kR));
+    outside += !(std::abs(x) >= 0x1p-54 && std::abs(x) < 512.0);
+    const double expected = contact_force * std::exp(x);
+    subnormal += expected != 0.0 && std::abs(expected) < 0x1p-1022;
+    EXPECT_EQ(out.capillary[q],
+              bridge_force<RichefeuBridge>(RichefeuBridge::constants(c, kR, kR), h, v, 0.0));
+    if (h == 0.0) {
+      EXPECT_EQ(out.capillary[q], contact_force);
+    } else if (std::abs(expected) < 1e-300) {
+      EXPECT_NEAR(out.capillary[q], expected, 1e-320);
+    } else {
+      // x here and the law's differ by a few roundings, which e^x multiplies by |x|.
+      EXPECT_LE(std::abs(out.capillary[q] - expected),
+                1e-14 * std::max(1.0, std::abs(x)) * std::abs(expected));
+    }
+  }
+  // Touching, below 2^-54 and beyond 512 (e^x normal, subnormal and 0) all met.
+  EXPECT_EQ(outside, 7u);
+  EXPECT_GE(subnormal, 1u);
 }
 
 // Dry, every listed bridge law, the paper's law with the bridges' viscosity and at theta = 0, and

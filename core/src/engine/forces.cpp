@@ -309,9 +309,8 @@ AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
 
 // Adds the capillary force of each liquid bond among the `count` pairs from pair `begin` on to
 // the forces contact_forces_of_chunk() left, at the gaps it found, under the bridge law `Law`
-// (laws/bridge.hpp): bridge_force<Law>() term for term. Vector passes around the law's decay:
-// where it does not vectorise (std::exp: no vector exp gives its bits) it is called only for the
-// stretched bridges, and everything else runs on every pair with selects.
+// (laws/bridge.hpp): bridge_force<Law>() term for term, as vector passes on every pair of the chunk
+// with selects.
 template <class Law>
 AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     std::size_t begin, std::size_t count, const double* __restrict bond_volume,
@@ -358,17 +357,21 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     stretched_bridges.template operator()<true>();
   else
     stretched_bridges.template operator()<false>();
-  if constexpr (Law::scalar_decay) {
-    // The stretched bridges listed first, without a branch (a bridge is stretched or pressed as
-    // a coin falls), then the decay of each: no mispredicted branch around each call.
-    alignas(64) std::int32_t stretched[kChunkPairs];
-    std::size_t listed = 0;
+  if constexpr (requires { Law::fast_decay(0.0); }) {
+    // The fast form on every pair, as a vector pass (on the pairs that are no bridge it computes
+    // what no one reads); decay() itself, after it, for the bridges that hold outside its range:
+    // at most the bridges at h = 0 exactly, where the argument is 0.
+    alignas(64) double argument[kChunkPairs];
+    std::int64_t outside = 0;
     for (std::size_t k = 0; k < count; ++k) {
-      stretched[listed] = static_cast<std::int32_t>(k);
-      listed += holds[k] != 0;
+      const double x = decay[k];
+      argument[k] = x;
+      outside += (holds[k] != 0) & !Law::in_fast_range(x);
+      decay[k] = Law::fast_decay(x);
     }
-    for (std::size_t s = 0; s < listed; ++s)
-      decay[stretched[s]] = Law::decay(decay[stretched[s]]);
+    if (outside != 0)
+      for (std::size_t k = 0; k < count; ++k)
+        if (holds[k] != 0 && !Law::in_fast_range(argument[k])) decay[k] = Law::decay(argument[k]);
   } else {
     for (std::size_t k = 0; k < count; ++k)
       decay[k] = Law::decay(decay[k]);

@@ -9,8 +9,10 @@
 //   decay_argument(h, scale)      for a stretched bridge (0 <= h <= h_max), a number the law
 //                                 turns into the force by decay(); vectorisable;
 //   decay(x)                      f_c(h) / f_c(contact), in (0, 1];
-//   scalar_decay                  true when decay() does not vectorise (std::exp): the kernel
-//                                 then calls it only for the bridges that hold;
+//   fast_decay(x), in_fast_range(x)  optional, for a decay() that does not vectorise whole
+//                                 (an exponential): a vectorisable form equal to decay(x) where
+//                                 in_fast_range(x); the kernel runs it on every pair and calls
+//                                 decay() only for the bridges that hold outside that range;
 //   force_per_radius(params)      |f_c| in contact over the pair's radius for equal spheres (N/m):
 //                                 the scale of the capillary forces (the relaxation's criterion).
 // The force in contact (h < 0) is the constants' contact_force; beyond the rupture distance it is

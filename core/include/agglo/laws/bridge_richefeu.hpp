@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "agglo/base/exponential.hpp"
 #include "agglo/engine/contact_params.hpp"
 #include "agglo/laws/bridge.hpp"
 #include "agglo/laws/law_parameter.hpp"
@@ -41,8 +42,10 @@ struct RichefeuBridge {
     return decay_length(decay_prefactor, harmonic_radius, bond_volume);
   }
   static double decay_argument(double h, double decay_length) { return -h / decay_length; }
-  static double decay(double x) { return std::exp(x); }
-  static constexpr bool scalar_decay = true;  // no vector exp gives std::exp's bits
+  static double decay(double x) { return exponential(x); }
+  // The kernel's vector form of decay(): the exponential's table path, for the x where it holds.
+  static double fast_decay(double x) { return exponential_detail::main_path(x); }
+  static bool in_fast_range(double x) { return exponential_detail::in_main_range(x); }
   static double force_per_radius(const ContactParams& c) { return c.kappa; }
 };
 

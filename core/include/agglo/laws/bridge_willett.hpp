@@ -31,7 +31,6 @@ struct WillettBridge {
   }
   static double decay_argument(double h, double inverse_length) { return h * inverse_length; }
   static double decay(double s) { return 1.0 / (1.0 + 1.05 * s + 2.5 * s * s); }
-  static constexpr bool scalar_decay = false;
   static double force_per_radius(const ContactParams& c) {
     return 2.0 * std::numbers::pi * c.surface_tension * std::cos(c.contact_angle);
   }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "agglo/base/exponential.hpp"
 #include "agglo/base/vec3.hpp"
 
 namespace agglo {
@@ -44,7 +45,7 @@ inline double decay_length(double lambda_prefactor, double r_i, double r_j, doub
 inline double capillary_force(double kappa, double geometric_radius, double h, double lambda,
                               double h_max) {
   if (h < 0.0) return -kappa * geometric_radius;
-  if (h <= h_max) return -kappa * geometric_radius * std::exp(-h / lambda);
+  if (h <= h_max) return -kappa * geometric_radius * exponential(-h / lambda);
   return 0.0;
 }
 
