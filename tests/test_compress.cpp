@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +26,7 @@
 #include "agglo/laws/bridge_viscosity.hpp"
 #include "agglo/laws/contact_laws.hpp"
 #include "agglo/laws/damping_laws.hpp"
+#include "agglo/measures/measure.hpp"
 #include "agglo/measures/peak.hpp"
 #include "scenes.hpp"
 
@@ -113,7 +115,10 @@ TEST(SeriesCsv, EveryColumnReadsBackToTheSameBitsInItsShortestText) {
                                         r.packing_fraction,
                                         r.stress_ratio_number,
                                         r.stress_ratio_volume,
-                                        r.wet_coordination_without_rattlers};
+                                        r.wet_coordination_without_rattlers,
+                                        static_cast<double>(r.platen_contacts),
+                                        r.platen_contact_radius,
+                                        r.stress_platen_contact};
     ASSERT_EQ(values.size(), names.size()) << "a column of series.csv is not checked here";
     std::stringstream line(series_line(r));
     std::size_t k = 0;
@@ -130,6 +135,41 @@ TEST(SeriesCsv, EveryColumnReadsBackToTheSameBitsInItsShortestText) {
     }
     EXPECT_EQ(k, values.size());
   }
+}
+
+// The platen contact's disc (measure.hpp: platen_contact) on arrangements whose answer is known:
+// four spheres at distance d from their centroid cover a disc of radius sqrt(2) d; spheres on a
+// fine square grid filling a disc of radius A, that disc (to the grid's step); spheres off the
+// platen, nothing.
+TEST(Compression, PlatenContactDiscOfKnownArrangements) {
+  const double r = 1e-6, d = 3e-6;
+  PlanarWall platen;
+  platen.point = {0.0, 0.0, 0.0};
+  platen.normal = {0.0, 0.0, 1.0};  // particles above it; a gap below 0 is a contact
+  ParticleStore four;
+  for (const Vec3 c : {Vec3{1e-5 + d, 2e-5, 0.5 * r}, Vec3{1e-5 - d, 2e-5, 0.5 * r},
+                       Vec3{1e-5, 2e-5 + d, 0.5 * r}, Vec3{1e-5, 2e-5 - d, 0.5 * r},
+                       Vec3{1e-5, 2e-5, 3.0 * r}})  // the last one clear of the platen
+    four.add(static_cast<std::int64_t>(four.size()), c, r, 2600.0);
+  const PlatenContact c4 = platen_contact(four, platen);
+  EXPECT_EQ(c4.particles, 4u);
+  EXPECT_NEAR(c4.radius, std::sqrt(2.0) * d, 1e-15);
+
+  ParticleStore disc;
+  const double a = 50e-6, step = 0.25e-6;
+  for (double x = -a; x <= a; x += step)
+    for (double y = -a; y <= a; y += step)
+      if (x * x + y * y <= a * a)
+        disc.add(static_cast<std::int64_t>(disc.size()), {x, y, 0.9 * r}, r, 2600.0);
+  const PlatenContact cd = platen_contact(disc, platen);
+  EXPECT_EQ(cd.particles, disc.size());
+  EXPECT_NEAR(cd.radius, a, 2.0 * step);
+
+  ParticleStore apart;
+  apart.add(0, {0.0, 0.0, 2.0 * r}, r, 2600.0);
+  const PlatenContact none = platen_contact(apart, platen);
+  EXPECT_EQ(none.particles, 0u);
+  EXPECT_EQ(none.radius, 0.0);
 }
 
 TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {
@@ -154,6 +194,15 @@ TEST(Compression, PlatenAndLoveWeberStressesAgreeUnderQuasiStaticLoad) {
   ASSERT_GT(wall, 0.0) << "the platens carry load";
   EXPECT_NEAR(internal / wall, 1.0, 0.05);
   EXPECT_NEAR(bottom / top, 1.0, 0.05);
+  // The load over the platen's contact disc: F_top / (pi a^2), a granule's few contacts covering
+  // a disc much smaller than its diameter.
+  const SeriesRow& last = t.series().back();
+  ASSERT_GT(last.platen_contacts, 0u);
+  EXPECT_GT(last.platen_contact_radius, 0.0);
+  EXPECT_LT(last.platen_contact_radius, 20e-6);
+  EXPECT_DOUBLE_EQ(last.stress_platen_contact * std::numbers::pi * last.platen_contact_radius *
+                       last.platen_contact_radius,
+                   last.force_top);
 }
 
 TEST(PeakDetection, NoisySinglePeakIsFound) {
@@ -211,6 +260,137 @@ TEST(PeakDetection, RowsWithAShrunkenWindowNeitherWinNorDecide) {
   EXPECT_TRUE(p.found);
   EXPECT_NEAR(p.strain, 0.1, 0.002);
   EXPECT_NEAR(p.value, 1.0, 0.01);
+}
+
+// A failed granule that hardens later, as a wet granule flattened between the platens does past
+// ε = 0.4: a peak of 1 at ε = 0.05, a trough at 0.7 over ε 0.15-0.4, a rise to 1.25 at ε = 0.6. The
+// peak is the failure's, at any strain range the curve is cut to; before the failure the search
+// is as before.
+double failed_then_hardening(double x) {
+  const double peak = std::exp(-std::pow((x - 0.05) / 0.04, 2));
+  const double trough = 0.7 * (1.0 - std::exp(-x / 0.03));
+  const double hardening = 0.55 * std::pow(std::max(0.0, x - 0.4) / 0.2, 2);
+  return std::max(peak, trough) + hardening;
+}
+
+TEST(PeakDetection, FailurePeakNotTheLaterHardening) {
+  for (const double strain_max : {0.6, 0.45, 0.3}) {
+    std::vector<double> e, s;
+    std::uint64_t state = 777;
+    const int rows = static_cast<int>(std::lround(strain_max / 0.6 * 2000));
+    for (int r = 0; r <= rows; ++r) {
+      const double x = strain_max * r / rows;
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      e.push_back(x);
+      s.push_back(failed_then_hardening(x) +
+                  0.04 * (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5));
+    }
+    SCOPED_TRACE(::testing::Message() << "to strain " << strain_max);
+    const Peak p = find_peak(e, s);
+    EXPECT_TRUE(p.found);
+    EXPECT_NEAR(p.strain, 0.05, 0.005);
+    EXPECT_NEAR(p.value, 1.0, 0.02);
+    // The rule's own terms: the curve stays more than kFailureFall below the peak for kFailureSpan
+    // from ε = 0.065 on, so the search ends near 0.165, and the maximum over all rows is the later
+    // one when the curve goes that far.
+    const std::size_t k = peak_half_window(e.size());
+    const std::vector<double> smoothed = smooth(s, k);
+    const RowRange whole = whole_window_rows(e.size(), k);
+    const FailureRows rows_searched = failure_rows(e, smoothed, whole.lo, whole.hi);
+    EXPECT_TRUE(rows_searched.failed);
+    EXPECT_NEAR(e[rows_searched.hi], 0.165, 0.01);
+    if (strain_max == 0.6) {
+      const double later =
+          *std::max_element(smoothed.begin() + whole.lo, smoothed.begin() + whole.hi);
+      EXPECT_GT(later, 1.2);
+    }
+  }
+}
+
+TEST(PeakDetection, SerrationsOfTheRiseAreNoFailure) {
+  // A frictionless granule's rise to its maximum at ε = 0.25: falls of 35 % that recover within
+  // 0.03 of strain, every 0.05. No failure: the maximum over the whole curve, as before.
+  std::vector<double> e, s;
+  for (int r = 0; r <= 1000; ++r) {
+    const double x = 0.3 * r / 1000.0;
+    const double rise = std::min(1.0, x / 0.25) - 0.5 * std::max(0.0, x - 0.25);
+    const double phase = std::fmod(x, 0.05);
+    const double serration =
+        phase > 0.02 && phase < 0.05 ? 1.0 - 0.35 * (0.05 - phase) / 0.03 : 1.0;
+    e.push_back(x);
+    s.push_back(rise * serration);
+  }
+  const std::size_t k = peak_half_window(e.size());
+  const std::vector<double> smoothed = smooth(s, k);
+  const RowRange whole = whole_window_rows(e.size(), k);
+  const FailureRows rows = failure_rows(e, smoothed, whole.lo, whole.hi);
+  EXPECT_FALSE(rows.failed);
+  EXPECT_EQ(rows.hi, whole.hi);
+  const Peak p = find_peak(e, s);
+  EXPECT_EQ(p.index, static_cast<std::size_t>(std::max_element(smoothed.begin() + whole.lo,
+                                                               smoothed.begin() + whole.hi) -
+                                              smoothed.begin()));
+  EXPECT_NEAR(p.strain, 0.25, 0.02);
+}
+
+TEST(PeakDetection, AStartTransientBelowHalfTheStrengthIsNoFailure) {
+  // The platens' first touch: a spike to 0.4 at ε = 0.003, then nothing until the granule loads
+  // from ε = 0.02 to its peak of 1 at 0.2: the spike is below half the strength, no failure.
+  std::vector<double> e, s;
+  for (int r = 0; r <= 1000; ++r) {
+    const double x = 0.3 * r / 1000.0;
+    const double spike = 0.4 * std::exp(-std::pow((x - 0.003) / 0.002, 2));
+    const double load = x < 0.02 ? 0.0 : std::exp(-std::pow((x - 0.2) / 0.08, 2));
+    e.push_back(x);
+    s.push_back(spike + load);
+  }
+  const Peak p = find_peak(e, s);
+  EXPECT_TRUE(p.found);
+  EXPECT_NEAR(p.strain, 0.2, 0.01);
+}
+
+// The published strengths: every compression committed under docs/reproduction/ (its series.csv
+// whole, its summary.json as the run wrote it) gives the same peak again, to the bit, under the
+// peak rule of today; a change to the rule that moves a published sigma_p fails here.
+TEST(PeakDetection, EveryCommittedCompressionKeepsItsPeakToTheBit) {
+  namespace fs = std::filesystem;
+  std::size_t checked = 0;
+  for (const auto& entry :
+       fs::recursive_directory_iterator(fs::path(AGGLO_SOURCE_DIR) / "docs/reproduction")) {
+    if (entry.path().filename() != "series.csv" ||
+        entry.path().parent_path().filename() != "compress")
+      continue;
+    SCOPED_TRACE(entry.path().string());
+    std::ifstream in(entry.path());
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    std::vector<std::string> names;
+    for (std::istringstream header(line); std::getline(header, line, ',');)
+      names.push_back(line);
+    const auto column = [&](const std::string& name) {
+      return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    };
+    const std::size_t strain_column = column("strain"), stress_column = column("stress_wall");
+    ASSERT_LT(strain_column, names.size());
+    ASSERT_LT(stress_column, names.size());
+    std::vector<double> strain, stress;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      for (std::istringstream row(line); std::getline(row, line, ',');)
+        cells.push_back(line);
+      ASSERT_EQ(cells.size(), names.size());
+      strain.push_back(std::strtod(cells[strain_column].c_str(), nullptr));
+      stress.push_back(std::strtod(cells[stress_column].c_str(), nullptr));
+    }
+    std::ifstream summary_file(entry.path().parent_path() / "summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(summary_file);
+    const Peak p = find_peak(strain, stress);
+    EXPECT_EQ(p.value, summary.at("peak_stress").get<double>());
+    EXPECT_EQ(p.strain, summary.at("peak_strain").get<double>());
+    EXPECT_EQ(p.found, summary.at("peak_found").get<bool>());
+    ++checked;
+  }
+  EXPECT_GE(checked, 27u) << "the paper grid's committed points";
 }
 
 TEST(PeakDetection, SmoothingIsACentredAverage) {

@@ -71,9 +71,13 @@ Shape shape_of(const std::vector<double>& strain, const std::vector<double>& str
       peak_half_window(n),
       static_cast<std::size_t>(std::lround(spacing > 0 ? 0.5 * kSmoothStrain / spacing : 0.0)));
   const std::vector<double> s = smooth(stress, k);
-  const auto [lo, hi] = whole_window_rows(n, k);
-  const std::size_t top =
-      static_cast<std::size_t>(std::max_element(s.begin() + lo, s.begin() + hi) - s.begin());
+  const RowRange whole = whole_window_rows(n, k);
+  const std::size_t lo = whole.lo, hi = whole.hi;
+  // The maximum up to the granule's failure, as find_peak() takes it (a flattened granule may
+  // harden above its strength later).
+  const FailureRows rows = failure_rows(strain, s, lo, hi);
+  const std::size_t top = static_cast<std::size_t>(
+      std::max_element(s.begin() + rows.lo, s.begin() + rows.hi) - s.begin());
   Shape shape;
   if (!(s[top] > 0)) return shape;
   double sum = 0;

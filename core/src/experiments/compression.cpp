@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 #include "agglo/base/errors.hpp"
@@ -21,7 +22,40 @@ namespace agglo {
 
 namespace {
 
-constexpr std::uint32_t kProtocolTag = 0x41435033;  // "ACP3"
+constexpr std::uint32_t kProtocolTag = 0x41435034;  // "ACP4"
+// Before the series had the platen contact's three columns; read, those rows hold 0 there.
+constexpr std::uint32_t kProtocolTagWithoutPlatenContact = 0x41435033;  // "ACP3"
+
+// A series row as ACP3 checkpoints hold it: SeriesRow's fields up to
+// wet_coordination_without_rattlers, in that order.
+struct SeriesRowWithoutPlatenContact {
+  std::uint64_t step;
+  double time, strain, gap, force_top, force_bottom, stress_wall, stress_internal,
+      stress_internal_sphere, stress_ratio, stress_ratio_number, stress_ratio_volume,
+      wet_coordination, contact_coordination;
+  std::uint64_t bonds, bonds_formed, bonds_broken;
+  double kinetic_energy, liquid_total, liquid_audit, packing_fraction,
+      wet_coordination_without_rattlers;
+};
+
+static_assert(sizeof(SeriesRowWithoutPlatenContact) == offsetof(SeriesRow, platen_contacts),
+              "an ACP3 series row is SeriesRow's fields up to the platen contact's");
+
+SeriesRow from_row_without_platen_contact(const SeriesRowWithoutPlatenContact& o) {
+  SeriesRow r;
+  r.step = o.step;
+  r.time = o.time, r.strain = o.strain, r.gap = o.gap, r.force_top = o.force_top;
+  r.force_bottom = o.force_bottom, r.stress_wall = o.stress_wall;
+  r.stress_internal = o.stress_internal, r.stress_internal_sphere = o.stress_internal_sphere;
+  r.stress_ratio = o.stress_ratio, r.stress_ratio_number = o.stress_ratio_number;
+  r.stress_ratio_volume = o.stress_ratio_volume, r.wet_coordination = o.wet_coordination;
+  r.contact_coordination = o.contact_coordination;
+  r.bonds = o.bonds, r.bonds_formed = o.bonds_formed, r.bonds_broken = o.bonds_broken;
+  r.kinetic_energy = o.kinetic_energy, r.liquid_total = o.liquid_total;
+  r.liquid_audit = o.liquid_audit, r.packing_fraction = o.packing_fraction;
+  r.wet_coordination_without_rattlers = o.wet_coordination_without_rattlers;
+  return r;
+}
 
 double lowest_surface(const ParticleStore& p) {
   double z = INFINITY;
@@ -42,18 +76,20 @@ std::string series_header() {
   return "step,time,strain,gap,force_top,force_bottom,stress_wall,stress_internal,"
          "stress_internal_sphere,stress_ratio,wet_coordination,contact_coordination,bonds,"
          "bonds_formed,bonds_broken,kinetic_energy,liquid_total,liquid_audit,packing_fraction,"
-         "stress_ratio_number,stress_ratio_volume,wet_coordination_without_rattlers";
+         "stress_ratio_number,stress_ratio_volume,wet_coordination_without_rattlers,"
+         "platen_contacts,platen_contact_radius,stress_platen_contact";
 }
 
 std::string series_line(const SeriesRow& r) {
   return fmt::format(
       "{},{},{},{},{},{},{},{},{},{},{},{},"
-      "{},{},{},{},{},{},{},{},{},{}",
+      "{},{},{},{},{},{},{},{},{},{},{},{},{}",
       r.step, r.time, r.strain, r.gap, r.force_top, r.force_bottom, r.stress_wall,
       r.stress_internal, r.stress_internal_sphere, r.stress_ratio, r.wet_coordination,
       r.contact_coordination, r.bonds, r.bonds_formed, r.bonds_broken, r.kinetic_energy,
       r.liquid_total, r.liquid_audit, r.packing_fraction, r.stress_ratio_number,
-      r.stress_ratio_volume, r.wet_coordination_without_rattlers);
+      r.stress_ratio_volume, r.wet_coordination_without_rattlers, r.platen_contacts,
+      r.platen_contact_radius, r.stress_platen_contact);
 }
 
 CompressionTest::CompressionTest(const Config& config, ParticleStore granule) : config_(config) {
@@ -240,6 +276,11 @@ SeriesRow CompressionTest::measure() const {
   r.stress_ratio = sigma_c_ > 0.0 ? r.stress_wall / sigma_c_ : 0.0;
   r.stress_ratio_number = sigma_c_number_ > 0.0 ? r.stress_wall / sigma_c_number_ : 0.0;
   r.stress_ratio_volume = sigma_c_volume_ > 0.0 ? r.stress_wall / sigma_c_volume_ : 0.0;
+  const PlatenContact contact = platen_contact(sim.particles(), sim.walls()[top_]);
+  r.platen_contacts = contact.particles;
+  r.platen_contact_radius = contact.radius;
+  if (contact.radius > 0.0)
+    r.stress_platen_contact = r.force_top / (std::numbers::pi * contact.radius * contact.radius);
   r.kinetic_energy = kinetic_energy(sim.particles());
   r.packing_fraction = granule_measures(sim.particles(), diameter_).packing_fraction;
   const double n = static_cast<double>(sim.particles().size());
@@ -381,7 +422,8 @@ std::string CompressionTest::save() const {
 std::unique_ptr<CompressionTest> CompressionTest::load(const std::string& payload,
                                                        const std::string& origin) {
   io::BinaryReader r(payload, origin);
-  if (r.get<std::uint32_t>() != kProtocolTag)
+  const auto tag = r.get<std::uint32_t>();
+  if (tag != kProtocolTag && tag != kProtocolTagWithoutPlatenContact)
     throw InputError(origin + ": not a compression checkpoint");
   std::unique_ptr<CompressionTest> t(new CompressionTest());
   t->config_ = parse_config(r.get_string(), origin + " (its configuration)");
@@ -427,7 +469,15 @@ std::unique_ptr<CompressionTest> CompressionTest::load(const std::string& payloa
   t->pendular_.bonds = r.get<std::uint64_t>();
   for (std::uint64_t* v : {&t->relax_steps_max_, &t->load_start_step_, &t->loading_steps_})
     *v = r.get<std::uint64_t>();
-  r.get_vector(t->series_);
+  if (tag == kProtocolTag) {
+    r.get_vector(t->series_);
+  } else {
+    std::vector<SeriesRowWithoutPlatenContact> rows;
+    r.get_vector(rows);
+    t->series_.clear();
+    for (const SeriesRowWithoutPlatenContact& row : rows)
+      t->series_.push_back(from_row_without_platen_contact(row));
+  }
   if (!r.done()) throw InputError(origin + ": damaged (trailing data)");
   return t;
 }

@@ -63,4 +63,23 @@ Coordination contact_coordination(const ParticleStore& p) {
   });
 }
 
+PlatenContact platen_contact(const ParticleStore& p, const PlanarWall& platen) {
+  PlatenContact c;
+  double sx = 0, sy = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (platen.gap(p.position(i), p.radius[i]) < 0.0) {
+      ++c.particles;
+      sx += p.x[i];
+      sy += p.y[i];
+    }
+  if (c.particles == 0) return c;
+  const double n = static_cast<double>(c.particles), cx = sx / n, cy = sy / n;
+  double rho2 = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (platen.gap(p.position(i), p.radius[i]) < 0.0)
+      rho2 += (p.x[i] - cx) * (p.x[i] - cx) + (p.y[i] - cy) * (p.y[i] - cy);
+  c.radius = std::sqrt(2.0 * rho2 / n);
+  return c;
+}
+
 }  // namespace agglo

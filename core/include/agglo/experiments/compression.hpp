@@ -51,6 +51,14 @@ struct SeriesRow {
   double liquid_audit = 0;      // its relative error
   double packing_fraction = 0;  // inside the sphere of radius D/2 - d_max (docs/model.md)
   double wet_coordination_without_rattlers = 0;  // over particles with >= 2 bonds
+  // The granule's contact with the top platen: the particles that touch it, the radius a of the
+  // disc they cover (sqrt(2 <rho^2>) about their centroid, rho in the platen's plane: a full
+  // disc's <rho^2> is a^2 / 2), and the load over that disc, F_top / (pi a^2) (Pa; 0 while fewer
+  // than two particles touch). As a flattened granule spreads, 4 F / (pi D^2) can rise while this
+  // does not.
+  std::uint64_t platen_contacts = 0;
+  double platen_contact_radius = 0;  // (m)
+  double stress_platen_contact = 0;  // (Pa)
 };
 
 // Column names of series.csv, in order, and one row as CSV text.

@@ -7,6 +7,7 @@
 #include "agglo/base/vec3.hpp"
 #include "agglo/engine/forces.hpp"
 #include "agglo/engine/particles.hpp"
+#include "agglo/engine/walls.hpp"
 
 namespace agglo {
 
@@ -54,5 +55,14 @@ Coordination coordination(std::size_t particles, std::size_t pairs, const FirstI
 // The contact coordination (h < 0) of a set of particles at rest, both ways, from a fresh pair
 // list (for a granule file, which carries no pair state).
 Coordination contact_coordination(const ParticleStore& particles);
+
+// The particles overlapping a horizontal wall (a platen) and the radius of the disc they cover:
+// sqrt(2 <rho^2>), rho their distance in the x-y plane from their centroid (a full disc of radius
+// a has <rho^2> = a^2 / 2). Summed in particle order, so the same for any thread count.
+struct PlatenContact {
+  std::size_t particles = 0;
+  double radius = 0;  // (m); 0 without a contact
+};
+PlatenContact platen_contact(const ParticleStore& particles, const PlanarWall& platen);
 
 }  // namespace agglo

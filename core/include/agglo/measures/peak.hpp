@@ -15,12 +15,31 @@ struct Peak {
 
 // Window: the centred average over 2k+1 rows, k = max(2, rows / 100) (about 1 % of the strain
 // range on each side). The maximum is taken over the rows whose window is whole (not the first
-// and last k, where it would shrink to the raw rows; every row of a curve shorter than 2k+1). It
-// counts as a peak when it is not the first or last of those rows and the smoothed curve's last
-// whole row lies at least `drop` (default 2 %) below it; a curve still rising at the end, or a
+// and last k, where it would shrink to the raw rows; every row of a curve shorter than 2k+1) up to
+// the granule's failure (failure_rows()). It counts as a peak when it is not the first of those
+// rows and the curve falls after it: the granule failed, or the smoothed curve's last whole row
+// lies at least `drop` (default 2 %) below the maximum; a curve still rising at the end, or a
 // plateau, has no peak (found = false, index/value/strain of the maximum).
 Peak find_peak(const std::vector<double>& strain, const std::vector<double>& stress,
                double drop = 0.02);
+
+// The failure of a granule on its smoothed stress-strain curve: once the running maximum M is at
+// least half the curve's largest value, the curve stays more than kFailureFall below M for a
+// strain of kFailureSpan. The serrations of a wet granule's rise recover within a few hundredths of
+// strain (frictionless granules fall 20-35 % and climb back); a granule that has failed stays down
+// for tenths, until, flattened between the platens, it may harden above its strength (at strains
+// past 0.4). The peak is then the failure's M, not the later maximum.
+inline constexpr double kFailureFall = 0.1;
+inline constexpr double kFailureSpan = 0.1;
+
+// The rows of `whole` (whole_window_rows()) up to the granule's failure: [lo, the row at which the
+// curve has stayed down for kFailureSpan), or all of them when it never has (failed = false).
+struct FailureRows {
+  std::size_t lo = 0, hi = 0;
+  bool failed = false;
+};
+FailureRows failure_rows(const std::vector<double>& strain, const std::vector<double>& smoothed,
+                         std::size_t lo, std::size_t hi);
 
 // The centred moving average used above (exposed for tests and plots).
 std::vector<double> smooth(const std::vector<double>& values, std::size_t half_window);
