@@ -17,5 +17,6 @@ set autoscale xfix
 set palette defined (0 "#2166ac", 1 "#b2182b")
 unset colorbox
 plot "fig3_stress_strain.dat" index 0 using 1:2 with lines lw 2 lc palette frac 0.000 title "0", \
-     "fig3_stress_strain.dat" index 1 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
-     "fig3_stress_strain.dat" index 2 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8"
+     "fig3_stress_strain.dat" index 1 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
+     "fig3_stress_strain.dat" index 2 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
+     "fig3_stress_strain.dat" index 3 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8"
