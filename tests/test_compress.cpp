@@ -549,6 +549,34 @@ ContactParams resumed_params(const std::string& seed_name) {
   return resumed_seed(seed_name)->simulation().params();
 }
 
+// The series of a checkpoint from before the platen contact's columns (tag ACP3, every seed of
+// tests/fuzz/checkpoint) reads field by field into today's rows: steps and strains ascend, each
+// row's stress_ratio is its stress_wall over sigma_c, and the new columns hold 0.
+TEST(Checkpoint, SeriesRowsFromBeforeThePlatenContactKeepTheirFields) {
+  std::size_t rows = 0;
+  for (const char* seed :
+       {"asm2-interrupted-file", "asm7-mass-scaled-file", "asm8-list-positions-file"}) {
+    SCOPED_TRACE(seed);
+    const auto t = resumed_seed(seed);
+    ASSERT_GT(t->sigma_c(), 0.0);
+    std::uint64_t step = 0;
+    double strain = -1.0;
+    for (const SeriesRow& r : t->series()) {
+      EXPECT_GE(r.step, step);
+      EXPECT_GE(r.strain, strain);
+      EXPECT_LT(r.strain, 1.0);
+      EXPECT_NEAR(r.stress_ratio, r.stress_wall / t->sigma_c(), 1e-12 * std::abs(r.stress_ratio));
+      EXPECT_GT(r.packing_fraction, 0.0);
+      EXPECT_LT(r.packing_fraction, 1.0);
+      EXPECT_EQ(r.platen_contacts, 0u);
+      EXPECT_EQ(r.stress_platen_contact, 0.0);
+      step = r.step, strain = r.strain;
+      ++rows;
+    }
+  }
+  EXPECT_GT(rows, 3u);
+}
+
 TEST(Checkpoint, OnesFromBeforeAndAfterTheBridgeLawsResumeUnderTheirLaw) {
   const ContactParams old = resumed_params("asm2-interrupted-file");
   EXPECT_EQ(old.bridge_law, bridge_law_index("richefeu"));

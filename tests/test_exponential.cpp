@@ -58,6 +58,8 @@ std::vector<double> arguments(std::size_t random_count) {
 }
 
 TEST(Exponential, TableHoldsTwoToTheKOver128) {
+  if (std::numeric_limits<long double>::digits < 64)
+    GTEST_SKIP() << "long double is no wider than double here";
   for (int k = 0; k < 128; ++k) {
     const double tail = std::bit_cast<double>(kExponentialTable[2 * k]);
     const double high =
@@ -75,6 +77,8 @@ TEST(Exponential, TableHoldsTwoToTheKOver128) {
 }
 
 TEST(Exponential, IsWithinTheMethodsErrorOfTheExactValue) {
+  if (std::numeric_limits<long double>::digits < 64)
+    GTEST_SKIP() << "long double is no wider than double here: no exact value to compare with";
   std::size_t checked = 0;
   double worst = 0.0;
   for (const double x : arguments(400000)) {
@@ -111,7 +115,7 @@ TEST(Exponential, SpecialValues) {
 bool c_library_exp_is_the_method() {
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 28)) && \
     defined(__x86_64__)
-  return __builtin_cpu_supports("fma");
+  return __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");  // glibc's FMA build
 #else
   return false;
 #endif

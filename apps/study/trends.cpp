@@ -73,8 +73,8 @@ Shape shape_of(const std::vector<double>& strain, const std::vector<double>& str
   const std::vector<double> s = smooth(stress, k);
   const RowRange whole = whole_window_rows(n, k);
   const std::size_t lo = whole.lo, hi = whole.hi;
-  // The maximum up to the granule's failure, as find_peak() takes it (a flattened granule may
-  // harden above its strength later).
+  // The maximum up to the granule's failure, by find_peak()'s rule on this wider-smoothed curve
+  // (a flattened granule may harden above its strength later; drop is then negative).
   const FailureRows rows = failure_rows(strain, s, lo, hi);
   const std::size_t top = static_cast<std::size_t>(
       std::max_element(s.begin() + rows.lo, s.begin() + rows.hi) - s.begin());

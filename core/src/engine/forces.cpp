@@ -360,7 +360,8 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
   if constexpr (requires { Law::fast_decay(0.0); }) {
     // The fast form on every pair, as a vector pass (on the pairs that are no bridge it computes
     // what no one reads); decay() itself, after it, for the bridges that hold outside its range:
-    // at most the bridges at h = 0 exactly, where the argument is 0.
+    // gaps of a few ulps or none (|x| < 2^-54) and tiny bridges stretched hundreds of decay
+    // lengths (|x| >= 512), rare both.
     alignas(64) double argument[kChunkPairs];
     std::int64_t outside = 0;
     for (std::size_t k = 0; k < count; ++k) {

@@ -1,7 +1,9 @@
 #pragma once
-// e^x with the same bits on every processor, in a form the vector kernels can call: the liquid
-// bridge's decay (laws/bridge_richefeu.hpp) is an exponential per stretched bridge and step, and
-// std::exp neither vectorises nor gives the same bits on every C library.
+// e^x with the same bits on every processor for 2^-54 <= |x| < 512 (and 1 + x below), in a form
+// the vector kernels can call: the liquid bridge's decay (laws/bridge_richefeu.hpp) is an
+// exponential per stretched bridge and step, and std::exp neither vectorises nor gives the same
+// bits on every C library. Beyond 512 it is the C library's std::exp (e^-512 ~ 1e-222: no force
+// a bridge's sum can tell apart from 0).
 //
 // The method is Tang's table-driven one, as the GNU C library computes exp() since version 2.28
 // (on processors with FMA): x = k ln2 / 128 + r with k = round(128 x / ln 2) and |r| <= ln2 / 256,
@@ -14,8 +16,8 @@
 // library's, below 0.52 ulp.
 //
 // std::fma is exact by definition, so the bits do not depend on the processor: an FMA
-// instruction where there is one (the AVX-512 and AVX2 clones, base/vector_clones.hpp), the C
-// library's software fma where there is not (slow, but the same).
+// instruction inline in GCC's AVX-512 and AVX2 clones (base/vector_clones.hpp), a call to the C
+// library's fma elsewhere (its baseline clone, clang's builds: slower, the same bits).
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -60,8 +62,8 @@ inline double main_path(double x) {
 }
 }  // namespace exponential_detail
 
-// e^x. Outside 2^-54 <= |x| < 512 (e^x of the liquid bridges is never there but at x = 0) it is
-// 1 + x for the tiny, and the C library's std::exp for the large, the infinite and NaN.
+// e^x. Outside 2^-54 <= |x| < 512 it is 1 + x for the tiny (a bridge at a gap of a few ulps or
+// none), and the C library's std::exp for the large, the infinite and NaN.
 inline double exponential(double x) {
   if (exponential_detail::in_main_range(x)) return exponential_detail::main_path(x);
   if (std::abs(x) < 0x1p-54) return 1.0 + x;

@@ -4,8 +4,8 @@
 // multiversioning). Each clone runs the same expressions in the same order, element by element, and
 // no clone contracts a * b + c into an FMA (-ffp-contract=off): every clone gives the same bits, so
 // a result does not depend on the processor it ran on. The fused multiply-adds the code asks for
-// (std::fma, base/exponential.hpp) are exact by definition: an instruction in the first two
-// clones, the C library's software fma in the third, the same bits.
+// (std::fma, base/exponential.hpp) are exact by definition: an instruction in GCC's first two
+// clones, a call to the C library's fma in the third and in clang's builds, the same bits.
 //
 // AVX-512 pays on the development machine (AMD EPYC, Zen 5): the dry step's pair kernel runs 9 %
 // faster in its 8-wide clone than in the 4-wide one (bench/RESULTS.md). The loads of the pair

@@ -28,7 +28,9 @@ Peak find_peak(const std::vector<double>& strain, const std::vector<double>& str
 // strain of kFailureSpan. The serrations of a wet granule's rise recover within a few hundredths of
 // strain (frictionless granules fall 20-35 % and climb back); a granule that has failed stays down
 // for tenths, until, flattened between the platens, it may harden above its strength (at strains
-// past 0.4). The peak is then the failure's M, not the later maximum.
+// past 0.4). The peak is then the failure's M, not the later maximum. (The half keeps the
+// platens' first touch out, a spike before the granule loads; a granule hardening to more than
+// twice its failure stress would have its failure missed. Measured so far: 1.13-1.14 times.)
 inline constexpr double kFailureFall = 0.1;
 inline constexpr double kFailureSpan = 0.1;
 
