@@ -35,3 +35,8 @@ if(TARGET agglo-render)
   target_link_libraries(agglo-render PRIVATE ${AGGLO_RENDER_VTK})
   vtk_module_autoinit(TARGETS agglo-render agglo_render MODULES ${AGGLO_RENDER_VTK})
 endif()
+
+# agglo-bonds reads its frame as agglo-render does.
+if(TARGET agglo-bonds)
+  target_link_libraries(agglo-bonds PRIVATE agglo_render)
+endif()
