@@ -22,14 +22,26 @@ std::vector<std::string> apps_with_config() {
   return names;
 }
 
+// agglo-bonds reads a frame, not a run: it has no --threads or --seed, and takes the frame first
+// (its configuration is read, and refused, before the frame).
+bool runs_a_simulation(const std::string& name) {
+  return name != "bonds";
+}
+std::string frame_argument(const std::string& name) {
+  return runs_a_simulation(name) ? "" : "no_such_frame ";
+}
+
 TEST(Apps, HelpListsTheCommonOptions) {
   const std::vector<std::string> names = apps_with_config();
   ASSERT_FALSE(names.empty());
   for (const std::string& name : names) {
     const test::AppResult r = test::run_app(name, "--help");
     EXPECT_EQ(r.exit_code, 0) << name;
-    for (const char* option : {"--config", "--set", "--out", "--threads", "--seed", "--quiet"})
+    for (const char* option : {"--config", "--set", "--out", "--threads", "--seed", "--quiet"}) {
+      const std::string o = option;
+      if (!runs_a_simulation(name) && (o == "--threads" || o == "--seed")) continue;
       EXPECT_NE(r.output.find(option), std::string::npos) << name << " lacks " << option;
+    }
   }
 }
 
@@ -43,8 +55,9 @@ TEST(Apps, BadConfigurationExitsTwoNamingTheKey) {
                {"nosuch.key=1", "nosuch"}};
   for (const std::string& name : apps_with_config()) {
     for (const Case& c : cases) {
-      const test::AppResult r = test::run_app(
-          name, "--set \"" + c.set + "\" --out " + ::testing::TempDir() + "agglo_bad_cfg");
+      const test::AppResult r =
+          test::run_app(name, frame_argument(name) + "--set \"" + c.set + "\" --out " +
+                                  ::testing::TempDir() + "agglo_bad_cfg");
       EXPECT_EQ(r.exit_code, 2) << name << " " << c.set << "\n" << r.output;
       EXPECT_NE(r.output.find(c.key), std::string::npos) << name << ": " << r.output;
       EXPECT_NE(r.output.find("agglo-" + name + ": error:"), std::string::npos) << r.output;
@@ -71,7 +84,8 @@ TEST(Apps, ARunTooLargeForTheMachineIsRefusedBeforeItStarts) {
 
 TEST(Apps, MissingConfigFileIsNamed) {
   for (const std::string& name : apps_with_config()) {
-    const test::AppResult r = test::run_app(name, "--config /nonexistent/agglo.toml");
+    const test::AppResult r =
+        test::run_app(name, frame_argument(name) + "--config /nonexistent/agglo.toml");
     EXPECT_EQ(r.exit_code, 2) << name;
     EXPECT_NE(r.output.find("/nonexistent/agglo.toml"), std::string::npos) << r.output;
   }
