@@ -1,5 +1,6 @@
 # The damage ratio and the largest fragment's mass fraction against the impact velocity, normal
-# incidence (docs/impact.md), from normal/impacts.csv; the oblique impacts as open symbols.
+# incidence (docs/impact.md), from normal/impacts.csv; the oblique impacts and the 5000-particle
+# granule (size5000/impacts.csv) as open symbols.
 # Run in docs/impact: gnuplot damage_vs_velocity.gp
 set terminal pngcairo size 1000,420 font ",11"
 set output "damage_vs_velocity.png"
@@ -18,6 +19,7 @@ plot "normal/impacts.csv" using ($3 == 0 && strcol(1) eq "sr1-s0" ? $2 : NaN):4 
      "normal/impacts.csv" using ($3 == 0 && (strcol(1) eq "sr1-s1" || strcol(1) eq "sr1-s2") ? $2 : NaN):4 with points pt 7 ps 0.6 lc 1 title "  its other two granules", \
      "normal/impacts.csv" using ($3 == 0 && strcol(1) eq "sr5-s0" ? $2 : NaN):4 with linespoints pt 5 lw 2 lc 2 title "size ratio 5, normal", \
      "normal/impacts.csv" using ($3 == 0 && (strcol(1) eq "sr5-s1" || strcol(1) eq "sr5-s2") ? $2 : NaN):4 with points pt 5 ps 0.6 lc 2 title "  its other two granules", \
+     "size5000/impacts.csv" using ($3 == 0 ? $2 : NaN):4 with points pt 4 ps 1.6 lw 2 lc 1 title "size ratio 1, 5000 particles", \
      "oblique/impacts.csv" using ($3 == 30 ? $2 : NaN):4 with points pt 6 ps 1.5 title "size ratio 1, 30°", \
      "oblique/impacts.csv" using ($3 == 60 ? $2 : NaN):4 with points pt 8 ps 1.5 title "size ratio 1, 60°"
 set title "largest fragment"
@@ -35,6 +37,7 @@ plot "normal/impacts.csv" using ($3 == 0 && strcol(1) eq "sr1-s0" ? $2 : NaN):9 
      "normal/impacts.csv" using ($3 == 0 && (strcol(1) eq "sr1-s1" || strcol(1) eq "sr1-s2") ? $2 : NaN):9 with points pt 7 ps 0.6 lc 1 title "  its other two granules", \
      "normal/impacts.csv" using ($3 == 0 && strcol(1) eq "sr5-s0" ? $2 : NaN):9 with linespoints pt 5 lw 2 lc 2 title "size ratio 5, normal", \
      "normal/impacts.csv" using ($3 == 0 && (strcol(1) eq "sr5-s1" || strcol(1) eq "sr5-s2") ? $2 : NaN):9 with points pt 5 ps 0.6 lc 2 title "  its other two granules", \
+     "size5000/impacts.csv" using ($3 == 0 ? $2 : NaN):9 with points pt 4 ps 1.6 lw 2 lc 1 title "size ratio 1, 5000 particles", \
      "oblique/impacts.csv" using ($3 == 30 ? $2 : NaN):9 with points pt 6 ps 1.5 title "size ratio 1, 30°", \
      "oblique/impacts.csv" using ($3 == 60 ? $2 : NaN):9 with points pt 8 ps 1.5 title "size ratio 1, 60°"
 unset multiplot
