@@ -97,10 +97,42 @@ TEST(BondNetwork, ClassesSplitThePairsAsWorkedOutByHandAndAddUpToTheWhole) {
               whole, 1e-15);
 }
 
+TEST(BondNetwork, ThreeClassesNumberTheirPairsInOrder) {
+  // Radii 1, 2, 4, 8 over three classes of equal width in log R: edges 1, 2, 4, 8, so the spheres
+  // are classes 0, 1, 2, 2 (8 is r_max, in the last class). The six class pairs in order (0,0),
+  // (0,1), (0,2), (1,1), (1,2), (2,2); one pair each into (1,2) and (2,2), listed both ways.
+  const std::vector<double> radius = {1, 2, 4, 8};
+  const BondNetwork net = bond_network(radius,
+                                       {{1, 2, -1.0, 6.0},   // (1,2)
+                                        {3, 2, -2.0, 12.0},  // (2,2)
+                                        {2, 1, -3.0, 6.0},   // (1,2) again
+                                        {0, 3, 4.0, 9.0}},   // (0,2), compression
+                                       3, 1.0);
+  ASSERT_EQ(net.classes.size(), 6u);
+  const int expect[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+  for (int c = 0; c < 6; ++c) {
+    EXPECT_EQ(net.classes[c].small, expect[c][0]) << c;
+    EXPECT_EQ(net.classes[c].large, expect[c][1]) << c;
+  }
+  EXPECT_NEAR(net.class_edges[1], 2.0, 1e-15);
+  EXPECT_NEAR(net.class_edges[2], 4.0, 1e-15);
+  EXPECT_EQ(net.classes[4].pairs, 2u);
+  EXPECT_DOUBLE_EQ(net.classes[4].tensile_moment, 6.0 + 18.0);
+  EXPECT_DOUBLE_EQ(net.classes[4].touching_moment, 2 * std::sqrt(8.0) * 6.0);
+  EXPECT_EQ(net.classes[5].pairs, 1u);
+  EXPECT_DOUBLE_EQ(net.classes[5].touching_moment, std::sqrt(32.0) * 12.0);
+  EXPECT_EQ(net.classes[2].pairs, 1u);
+  EXPECT_DOUBLE_EQ(net.classes[2].compressive_moment, 36.0);
+  for (int c : {0, 1, 3})
+    EXPECT_EQ(net.classes[c].pairs, 0u) << c;
+}
+
 TEST(BondNetwork, RefusesPairsOutsideTheSetAndNoClasses) {
   EXPECT_THROW(bond_network({1.0, 1.0}, {{0, 2, -1.0, 1.0}}, 1, 1.0), std::invalid_argument);
   EXPECT_THROW(bond_network({1.0, 1.0}, {{-1, 1, -1.0, 1.0}}, 1, 1.0), std::invalid_argument);
   EXPECT_THROW(bond_network({1.0}, {}, 0, 1.0), std::invalid_argument);
+  EXPECT_THROW(bond_network({1.0, 0.0}, {}, 1, 1.0), std::invalid_argument);
+  EXPECT_THROW(bond_network({1.0, std::nan("")}, {}, 1, 1.0), std::invalid_argument);
 }
 
 class BondsApp : public ::testing::Test {
@@ -181,6 +213,17 @@ TEST_F(BondsApp, FiguresAreTheSumsOverTheFramesContactsFile) {
   EXPECT_NEAR(j["all"]["rumpf_over_phi"].get<double>(), moment * mean_r / (3 * 0.05 * solid),
               1e-12 * moment * mean_r / (3 * 0.05 * solid));
   EXPECT_DOUBLE_EQ(j["surface_tension"].get<double>(), 0.05);
+  // The per-bond figures: means over the pairs in tension, in units of gamma <R> and gamma <R>^2.
+  EXPECT_NEAR(j["all"]["mean_tensile_moment_over_gamma_r2"].get<double>(),
+              moment / tensile / (0.05 * mean_r * mean_r),
+              1e-12 * moment / tensile / (0.05 * mean_r * mean_r));
+  EXPECT_NEAR(j["all"]["tension_fraction"].get<double>(), double(tensile) / pairs, 1e-15);
+  EXPECT_DOUBLE_EQ(j["all"]["share_of_rumpf"].get<double>(), 1.0);
+  // Equal spheres touching at Richefeu's largest force would carry kappa R over 2R each.
+  const double kappa = j["kappa"].get<double>();
+  const double touching = tensile * kappa * mean_r * 2 * mean_r;
+  EXPECT_NEAR(j["all"]["carried_over_touching"].get<double>(), moment / touching,
+              1e-12 * moment / touching);
   EXPECT_NE(r.output.find("S_R/Phi"), std::string::npos) << r.output;
 }
 
@@ -191,7 +234,8 @@ TEST_F(BondsApp, BadInputExitsTwoNamingWhatIsWrong) {
   r = test::run_app("bonds", dir_ + " --classes 9");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--classes"), std::string::npos) << r.output;
-  r = test::run_app("bonds", dir_ + " --set capillary.surface_tension=0");
+  r = test::run_app("bonds",
+                    dir_ + " --set capillary.surface_tension=0 --out " + dir_ + "/bonds.json");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("capillary.surface_tension"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ + "/bonds.json"));

@@ -97,7 +97,10 @@ nlohmann::json class_json(const BondNetwork& net, const PairClass& c, double gam
       c.tensile && gr > 0 ? c.tensile_force / c.tensile / gr : 0.0;
   j["mean_tensile_moment_over_gamma_r2"] =
       c.tensile && gr > 0 ? c.tensile_moment / c.tensile / (gr * net.mean_radius) : 0.0;
-  j["carried_over_touching"] = c.touching_moment > 0 ? c.tensile_moment / c.touching_moment : 0.0;
+  if (c.touching_moment > 0)
+    j["carried_over_touching"] = c.tensile_moment / c.touching_moment;
+  else
+    j["carried_over_touching"] = nullptr;
   j["compressive_moment"] = c.compressive_moment;
   j["tensile_moment"] = c.tensile_moment;
   j["rumpf_over_phi"] = part;
@@ -147,7 +150,11 @@ int main(int argc, char** argv) {
     const render::Frame f = render::load_frame(input, frame);
     const std::vector<double> radius = frame_radii(f);
     const std::vector<NetworkPair> pairs = frame_pairs(f, radius.size());
-    const BondNetwork net = bond_network(radius, pairs, classes, config.capillary.kappa_value());
+    // The touching reference is Richefeu's largest force, kappa sqrt(R_i R_j); another bridge law
+    // has its own, so the figure is left out rather than misread.
+    const bool richefeu = config.capillary.law == "richefeu";
+    const BondNetwork net =
+        bond_network(radius, pairs, classes, richefeu ? config.capillary.kappa_value() : 0.0);
 
     nlohmann::json j;
     j["frame"] = f.label;
@@ -177,7 +184,7 @@ int main(int argc, char** argv) {
           f.label, f.strain ? fmt::format(" (strain {:.4f})", *f.strain) : "", net.particles,
           net.mean_radius, net.coordination(), net.tension_fraction(), net.size_factor(),
           net.rumpf_over_phi(net.all, gamma));
-      fmt::print("{:>14} {:>8} {:>8} {:>10} {:>10} {:>10} {:>8}\n", "class (R, um)", "pairs",
+      fmt::print("{:>18} {:>8} {:>8} {:>10} {:>10} {:>10} {:>8}\n", "class centres, um", "pairs",
                  "tension", "<|f|>/gR", "<|f|l>/gR2", "/touching", "share");
       for (const PairClass& c : net.classes) {
         const nlohmann::json r = class_json(net, c, gamma);
@@ -185,12 +192,14 @@ int main(int argc, char** argv) {
           return fmt::format("{:.2f}",
                              1e6 * std::sqrt(net.class_edges[k] * net.class_edges[k + 1]));
         };
-        fmt::print("{:>14} {:>8} {:>8.4f} {:>10.4f} {:>10.4f} {:>10.4f} {:>8.4f}\n",
-                   range(c.small) + "-" + range(c.large), c.pairs,
+        fmt::print("{:>18} {:>8} {:>8.4f} {:>10.4f} {:>10.4f} {:>10.4f} {:>8.4f}\n",
+                   range(c.small) + " & " + range(c.large), c.pairs,
                    r["tension_fraction"].get<double>(),
                    r["mean_tensile_force_over_gamma_r"].get<double>(),
                    r["mean_tensile_moment_over_gamma_r2"].get<double>(),
-                   r["carried_over_touching"].get<double>(), r["share_of_rumpf"].get<double>());
+                   r["carried_over_touching"].is_null() ? std::nan("")
+                                                        : r["carried_over_touching"].get<double>(),
+                   r["share_of_rumpf"].get<double>());
       }
       if (!out.empty()) fmt::print("agglo-bonds: wrote {}\n", out);
     }

@@ -53,6 +53,8 @@ BondNetwork bond_network(const std::vector<double>& radius, const std::vector<Ne
   }
   double sum_r = 0.0, sum_r3 = 0.0;
   for (double r : radius) {
+    if (!(std::isfinite(r) && r > 0.0))
+      throw std::invalid_argument("bond_network: every radius must be finite and > 0");
     sum_r += r;
     sum_r3 += r * r * r;
   }

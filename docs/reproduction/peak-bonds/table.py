@@ -9,7 +9,7 @@ factor between size ratios 5 and 1 (markdown)."""
 import json, math, sys, glob, os
 
 root, mu = sys.argv[1], sys.argv[2]
-grid = os.path.join(os.path.dirname(root.rstrip('/')), 'paper-grid', 'runs')
+grid = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'paper-grid', 'runs')
 rows = []
 for peak in sorted(glob.glob(f'{root}/sr*/s*/mu{mu}/peak.json')):
     parts = peak.split('/')

@@ -19,8 +19,9 @@
 
 namespace agglo {
 
-// One pair that carries a force: its particles, its normal force (repulsion positive, so a bond
-// in tension has normal_force < 0) and its branch length |x_j - x_i|.
+// One pair that carries a force: its particles, its total normal force (elastic, dashpot and
+// capillary; repulsion positive, so a pair in tension has normal_force < 0) and its branch length
+// |x_j - x_i|.
 struct NetworkPair {
   int i = 0, j = 0;
   double normal_force = 0.0;  // (N)
@@ -46,7 +47,8 @@ struct BondNetwork {
   double mean_radius = 0.0;         // number mean <R> (m)
   double mean_radius_cubed = 0.0;   // <R^3> (m^3)
   double solid_volume = 0.0;        // V_s (m^3)
-  std::vector<double> class_edges;  // classes + 1 radii; class k holds [edge_k, edge_k+1)
+  std::vector<double> class_edges;  // classes + 1 radii; class k holds [edge_k, edge_k+1), the
+                                    // last class r_max too
   PairClass all;
   std::vector<PairClass> classes;  // (0,0), (0,1), ..., (0,K-1), (1,1), ... : K(K+1)/2 of them
 
@@ -59,8 +61,10 @@ struct BondNetwork {
 
 // `classes` size classes of equal width in log R between the smallest and the largest radius (one
 // class when all radii are equal). `kappa` is the capillary prefactor (N/m). Sums run in
-// the order of `pairs`, so the same state gives the same bits. Throws std::invalid_argument for a
-// pair naming a particle outside `radius`, or classes < 1.
+// the order of `pairs`, so the same state gives the same bits. `kappa` = 0 leaves the touching
+// moments 0 (a bridge law whose largest force is not kappa sqrt(R_i R_j)). Throws
+// std::invalid_argument for a pair naming a particle outside `radius`, a radius that is not finite
+// and > 0, or classes < 1.
 BondNetwork bond_network(const std::vector<double>& radius, const std::vector<NetworkPair>& pairs,
                          int classes, double kappa);
 
