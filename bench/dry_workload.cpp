@@ -142,9 +142,9 @@ void dump_contacts(const std::string& path, const Simulation& sim) {
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       if (!(f.gap[q] < 0.0)) continue;
       const Vec3 n{f.nx[q], f.ny[q], f.nz[q]};
-      const Vec3 ft = Vec3{f.fx[q], f.fy[q], f.fz[q]} - f.normal[q] * n;
+      const Vec3 ft = f.force(q) - f.normal(q) * n;
       out << fmt::format("pair {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n",
-                         p.id[pairs.first[q]], p.id[pairs.second[q]], n.x, n.y, n.z, f.normal[q],
+                         p.id[pairs.first[q]], p.id[pairs.second[q]], n.x, n.y, n.z, f.normal(q),
                          ft.x, ft.y, ft.z);
     }
     for (std::size_t w = 0; w < sim.walls().size(); ++w) {

@@ -97,7 +97,7 @@ Vec3 lever_torque_sum(const ParticleStore& p, const PairList& list, const PairFo
     const double dist = norm(d);
     const Vec3 n = (1.0 / dist) * d;
     const double h = dist - p.radius[i] - p.radius[j];
-    s += h * cross(n, Vec3{f.fx[q], f.fy[q], f.fz[q]});
+    s += h * cross(n, f.force(q));
   }
   return s;
 }
@@ -281,7 +281,7 @@ TEST(FreeCloudKinematics, RigidRotationShearsContactsOnlyThroughTheOverlap) {
     const Vec3 d = p.position(j) - p.position(i);
     const Vec3 n = (1.0 / norm(d)) * d;
     const double h = norm(d) - p.radius[i] - p.radius[j];
-    const Vec3 force{f.fx[q], f.fy[q], f.fz[q]};
+    const Vec3 force = f.force(q);
     const Vec3 f_t = force - dot(force, n) * n;
     if (h >= 0.0) {
       EXPECT_EQ(norm(force), 0.0) << "dry pair apart";

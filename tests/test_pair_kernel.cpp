@@ -110,17 +110,17 @@ void expect_outputs_equal(const PairForces& out, std::size_t q, const Reference&
   EXPECT_EQ(out.nx[q], r.n.x);
   EXPECT_EQ(out.ny[q], r.n.y);
   EXPECT_EQ(out.nz[q], r.n.z);
-  EXPECT_EQ(out.fx[q], r.force.x);
-  EXPECT_EQ(out.fy[q], r.force.y);
-  EXPECT_EQ(out.fz[q], r.force.z);
-  EXPECT_EQ(out.tx[q], r.torque_lever.x);
-  EXPECT_EQ(out.ty[q], r.torque_lever.y);
-  EXPECT_EQ(out.tz[q], r.torque_lever.z);
-  EXPECT_EQ(out.normal[q], r.normal);
-  EXPECT_EQ(out.capillary[q], r.capillary);
+  EXPECT_EQ(out.force(q).x, r.force.x);
+  EXPECT_EQ(out.force(q).y, r.force.y);
+  EXPECT_EQ(out.force(q).z, r.force.z);
+  EXPECT_EQ(out.torque_lever(q).x, r.torque_lever.x);
+  EXPECT_EQ(out.torque_lever(q).y, r.torque_lever.y);
+  EXPECT_EQ(out.torque_lever(q).z, r.torque_lever.z);
+  EXPECT_EQ(out.normal(q), r.normal);
+  EXPECT_EQ(out.capillary(q), r.capillary);
   EXPECT_EQ(out.sliding[q] != 0, r.sliding);
-  EXPECT_EQ(std::signbit(out.fx[q]), std::signbit(r.force.x));
-  EXPECT_EQ(std::signbit(out.normal[q]), std::signbit(r.normal));
+  EXPECT_EQ(std::signbit(out.force(q).x), std::signbit(r.force.x));
+  EXPECT_EQ(std::signbit(out.normal(q)), std::signbit(r.normal));
 }
 
 // "dry", or wet under the bridge law of this name; with "+viscosity": and the bridges'
@@ -340,15 +340,15 @@ TEST(PairKernel, BridgesOutsideTheVectorExponentialTakeTheExactOne) {
     outside += !(std::abs(x) >= 0x1p-54 && std::abs(x) < 512.0);
     const double expected = contact_force * std::exp(x);
     subnormal += expected != 0.0 && std::abs(expected) < 0x1p-1022;
-    EXPECT_EQ(out.capillary[q],
+    EXPECT_EQ(out.capillary(q),
               bridge_force<RichefeuBridge>(RichefeuBridge::constants(c, kR, kR), h, v, 0.0));
     if (h == 0.0) {
-      EXPECT_EQ(out.capillary[q], contact_force);
+      EXPECT_EQ(out.capillary(q), contact_force);
     } else if (std::abs(expected) < 1e-300) {
-      EXPECT_NEAR(out.capillary[q], expected, 1e-320);
+      EXPECT_NEAR(out.capillary(q), expected, 1e-320);
     } else {
       // x here and the law's differ by a few roundings, which e^x multiplies by |x|.
-      EXPECT_LE(std::abs(out.capillary[q] - expected),
+      EXPECT_LE(std::abs(out.capillary(q) - expected),
                 1e-14 * std::max(1.0, std::abs(x)) * std::abs(expected));
     }
   }

@@ -197,7 +197,7 @@ TEST(VtkFrames, TheSceneIsWhatTheTestsAssume) {
   const auto sim = hand_built_scene();
   EXPECT_EQ(sim->pairs().size(), 4u) << "0-1, 0-2, 2-4 and the merely listed 1-3";
   pair_index(*sim, 1, 3);
-  EXPECT_EQ(sim->pair_forces().normal[pair_index(*sim, 1, 3)], 0.0);
+  EXPECT_EQ(sim->pair_forces().normal(pair_index(*sim, 1, 3)), 0.0);
 }
 
 TEST(VtkFrames, ParticlesFileHoldsEveryParticleWithItsState) {

@@ -29,8 +29,8 @@ inline double pick(bool condition, double a, double b) {
 constexpr std::size_t kPairBlock = 512;
 
 // Pairs a chunk of contact_forces_of_block() takes through its three passes. The chunk's
-// particles (20 KB) and the values handed from one pass to the next (a dozen buffers of this
-// length, 12 KB), all on the stack, stay in L1 cache.
+// particles (20 KB), the values handed from one pass to the next (a dozen buffers of this
+// length, 12 KB) and its forces (8 KB), all on the stack, stay in L1 cache.
 constexpr std::size_t kChunkPairs = 128;
 
 // The two particles of each pair of a chunk, field by field: what pass 1 reads, loaded from the
@@ -44,6 +44,15 @@ struct ChunkParticles {
   alignas(64) double wxj[kChunkPairs], wyj[kChunkPairs], wzj[kChunkPairs];
 };
 
+// The forces of a chunk's pairs, field by field, as its passes leave them: the fields of the
+// pairs' force rows (PairForces::force_rows), in their order, written out once the last pass
+// is done.
+struct ChunkForces {
+  alignas(64) double fx[kChunkPairs], fy[kChunkPairs], fz[kChunkPairs];
+  alignas(64) double tx[kChunkPairs], ty[kChunkPairs], tz[kChunkPairs];
+  alignas(64) double normal[kChunkPairs], capillary[kChunkPairs];
+};
+
 // A particle's row: x, y, z, R, vx, vy, vz, 0 in its first 64 bytes, wx, wy, wz and zeros in the
 // next. One row is two cache lines, where the same fields of the structure of arrays are ten.
 constexpr std::size_t kRow = 16;
@@ -51,10 +60,11 @@ constexpr std::size_t kRow = 16;
 }  // namespace
 
 void PairForces::resize(std::size_t pairs, std::size_t particles) {
-  for (auto* f : {&fx, &fy, &fz, &nx, &ny, &nz, &tx, &ty, &tz, &normal, &capillary, &gap})
+  for (auto* f : {&nx, &ny, &nz, &gap})
     f->resize(pairs);
   sliding.resize(pairs);
   particle_rows.resize(kRow * particles);  // the zeros between the fields are never written
+  force_rows.resize(kPairRow * pairs);
 }
 
 namespace {
@@ -97,12 +107,7 @@ __attribute__((target("default"))) void load_pair_particles(std::size_t begin, s
 // an 8 x 8 transpose in three rounds of shuffles. Hardware gathers are slower here than the
 // loads they replace (AMD's cores: 17.5 cycles for eight doubles); eight loads and 24 shuffles
 // fetch eight fields of eight pairs.
-__attribute__((target("avx512f"))) inline void transpose_rows(const double* __restrict rows,
-                                                              const int* __restrict index,
-                                                              std::size_t offset, __m512d out[8]) {
-  __m512d r[8];
-  for (int k = 0; k < 8; ++k)
-    r[k] = _mm512_load_pd(rows + kRow * static_cast<std::size_t>(index[k]) + offset);
+__attribute__((target("avx512f"))) inline void transpose8(const __m512d r[8], __m512d out[8]) {
   __m512d t[8];
   for (int k = 0; k < 4; ++k) {
     t[2 * k] = _mm512_unpacklo_pd(r[2 * k], r[2 * k + 1]);
@@ -125,6 +130,15 @@ __attribute__((target("avx512f"))) inline void transpose_rows(const double* __re
   out[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xEE);
   out[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x44);
   out[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xEE);
+}
+
+__attribute__((target("avx512f"))) inline void transpose_rows(const double* __restrict rows,
+                                                              const int* __restrict index,
+                                                              std::size_t offset, __m512d out[8]) {
+  __m512d r[8];
+  for (int k = 0; k < 8; ++k)
+    r[k] = _mm512_load_pd(rows + kRow * static_cast<std::size_t>(index[k]) + offset);
+  transpose8(r, out);
 }
 
 __attribute__((target("avx512f"))) void load_pair_particles(std::size_t begin, std::size_t count,
@@ -162,6 +176,40 @@ __attribute__((target("avx512f"))) void load_pair_particles(std::size_t begin, s
   }
   load_pair_particles_scalar(begin, whole, count, first, second, rows, c);
 }
+
+// Writes the chunk's forces out as the rows of its `count` pairs, from L1. Two versions, as the
+// loader; both copy the same doubles.
+inline void store_force_rows_scalar(const ChunkForces& c, std::size_t from, std::size_t count,
+                                    double* __restrict rows) {
+  for (std::size_t k = from; k < count; ++k) {
+    double* row = rows + kPairRow * k;
+    row[0] = c.fx[k], row[1] = c.fy[k], row[2] = c.fz[k];
+    row[3] = c.tx[k], row[4] = c.ty[k], row[5] = c.tz[k];
+    row[6] = c.normal[k], row[7] = c.capillary[k];
+  }
+}
+
+__attribute__((target("default"))) void store_force_rows(const ChunkForces& c, std::size_t count,
+                                                         double* __restrict rows) {
+  store_force_rows_scalar(c, 0, count, rows);
+}
+
+// Eight pairs' eight fields turned into their eight rows in registers.
+__attribute__((target("avx512f"))) void store_force_rows(const ChunkForces& c, std::size_t count,
+                                                         double* __restrict rows) {
+  const std::size_t whole = count - count % 8;
+  for (std::size_t k = 0; k < whole; k += 8) {
+    const __m512d fields[8] = {_mm512_load_pd(c.fx + k),     _mm512_load_pd(c.fy + k),
+                               _mm512_load_pd(c.fz + k),     _mm512_load_pd(c.tx + k),
+                               _mm512_load_pd(c.ty + k),     _mm512_load_pd(c.tz + k),
+                               _mm512_load_pd(c.normal + k), _mm512_load_pd(c.capillary + k)};
+    __m512d r[8];
+    transpose8(fields, r);
+    for (int m = 0; m < 8; ++m)
+      _mm512_store_pd(rows + kPairRow * (k + m), r[m]);
+  }
+  store_force_rows_scalar(c, whole, count, rows);
+}
 #if !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
@@ -176,7 +224,9 @@ struct ChunkScratch {
   alignas(64) double magnitude[kChunkPairs];  // |f_t*| (N)
 };
 
-// The contact arithmetic of the `count` pairs from pair `begin` on. A function of its own, with
+// The contact arithmetic of the `count` pairs from pair `begin` on: the pair arrays are read and
+// written at the pair's index, the chunk's forces (fx ... capillary, ChunkForces) at its place in
+// the chunk. A function of its own, with
 // every array a restrict parameter: inside an OpenMP region GCC would reload the arrays through
 // the region's shared data and not vectorise. Built for AVX-512, AVX2 and the baseline, which give
 // the same bits (base/vector_clones.hpp).
@@ -260,7 +310,7 @@ AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
     const Vec3 trial = -(kt * spring + gt * vt);
     const double pressing = fe + fd;
     // The liquid bridge's pull, f_c, is added by capillary_forces_of_chunk().
-    normal[q] = pressing;
+    normal[k] = pressing;
     // The advanced spring, before the Coulomb test of pass 3 keeps or resets it.
     spring_x[q] = spring.x;
     spring_y[q] = spring.y;
@@ -293,16 +343,16 @@ AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
     spring_x[q] = pick(touching, pick(slides, reset.x, spring.x), 0.0);
     spring_y[q] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
     spring_z[q] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
-    const double fn = normal[q];
+    const double fn = normal[k];
     const Vec3 f = fn * n + ft;
     const Vec3 nxft = cross(n, ft);
-    fx[q] = f.x;
-    fy[q] = f.y;
-    fz[q] = f.z;
-    tx[q] = pick(touching, nxft.x, 0.0);
-    ty[q] = pick(touching, nxft.y, 0.0);
-    tz[q] = pick(touching, nxft.z, 0.0);
-    capillary[q] = 0.0;
+    fx[k] = f.x;
+    fy[k] = f.y;
+    fz[k] = f.z;
+    tx[k] = pick(touching, nxft.x, 0.0);
+    ty[k] = pick(touching, nxft.y, 0.0);
+    tz[k] = pick(touching, nxft.z, 0.0);
+    capillary[k] = 0.0;
     sliding[k] = touching & slides;
   }
 }
@@ -387,11 +437,11 @@ AGGLO_TEMPLATE_CLONES void capillary_forces_of_chunk(
     const double fc = pick(
         bonded,
         pick(h < 0.0, bridge_force[q], pick(holds[k] != 0, bridge_force[q] * decay[k], 0.0)), 0.0);
-    capillary[q] = fc;
-    normal[q] += fc;
-    fx[q] += fc * nx[q];
-    fy[q] += fc * ny[q];
-    fz[q] += fc * nz[q];
+    capillary[k] = fc;
+    normal[k] += fc;
+    fx[k] += fc * nx[q];
+    fy[k] += fc * ny[q];
+    fz[k] += fc * nz[q];
   }
 }
 
@@ -416,10 +466,10 @@ AGGLO_VECTOR_CLONES void lubrication_forces_of_chunk(
     // std::max(h, h_min), as lubrication_force() takes it.
     const double fv =
         pick(bond_volume[q] > 0.0, -lubrication[q] * vn / pick(h < floor, floor, h), 0.0);
-    normal[q] += fv;
-    fx[q] += fv * nx[q];
-    fy[q] += fv * ny[q];
-    fz[q] += fv * nz[q];
+    normal[k] += fv;
+    fx[k] += fv * nx[q];
+    fy[k] += fv * ny[q];
+    fz[k] += fv * nz[q];
   }
 }
 
@@ -433,6 +483,7 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
   // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
   alignas(64) std::int64_t sliding[kChunkPairs];
   ChunkParticles particles;
+  ChunkForces forces;
   for (std::size_t from = begin; from < end; from += kChunkPairs) {
     const std::size_t count = std::min(end - from, kChunkPairs);
     load_pair_particles(from, count, pairs.first.data(), pairs.second.data(),
@@ -440,24 +491,23 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
     contact_forces_of_chunk<Normal, Tangential>(
         from, count, particles, coeff.gamma_n.data(), coeff.gamma_t.data(),
         coeff.normal_constant.data(), coeff.tangential_constant.data(), state.spring_x.data(),
-        state.spring_y.data(), state.spring_z.data(), out.fx.data(), out.fy.data(), out.fz.data(),
-        out.nx.data(), out.ny.data(), out.nz.data(), out.tx.data(), out.ty.data(), out.tz.data(),
-        out.normal.data(), out.capillary.data(), out.gap.data(), sliding, c.k_n, c.k_t, c.friction,
-        spring_dt);
+        state.spring_y.data(), state.spring_z.data(), forces.fx, forces.fy, forces.fz,
+        out.nx.data(), out.ny.data(), out.nz.data(), forces.tx, forces.ty, forces.tz, forces.normal,
+        forces.capillary, out.gap.data(), sliding, c.k_n, c.k_t, c.friction, spring_dt);
     for (std::size_t k = 0; k < count; ++k)
       out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
-    capillary_forces_of_chunk<Law>(from, count, state.bond_volume.data(), coeff.bridge_force.data(),
-                                   coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(),
-                                   coeff.bond_scale.data(), coeff.bond_scale_volume.data(),
-                                   out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
-                                   out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data(),
-                                   out.capillary.data(), c.contact_angle);
+    capillary_forces_of_chunk<Law>(
+        from, count, state.bond_volume.data(), coeff.bridge_force.data(),
+        coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(), coeff.bond_scale.data(),
+        coeff.bond_scale_volume.data(), out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
+        forces.fx, forces.fy, forces.fz, forces.normal, forces.capillary, c.contact_angle);
     if (!coeff.lubrication.empty())
       lubrication_forces_of_chunk(from, count, pairs.first.data(), pairs.second.data(), p.vx.data(),
                                   p.vy.data(), p.vz.data(), state.bond_volume.data(),
                                   coeff.lubrication.data(), coeff.lubrication_gap.data(),
                                   out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
-                                  out.fx.data(), out.fy.data(), out.fz.data(), out.normal.data());
+                                  forces.fx, forces.fy, forces.fz, forces.normal);
+    store_force_rows(forces, count, out.force_rows.data() + kPairRow * from);
   }
 }
 
@@ -503,31 +553,29 @@ namespace {
 constexpr double kSideSign[2] = {-1.0, 1.0};
 }  // namespace
 
-void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {
-  const std::size_t n = p.size();
+namespace {
+
+// Each particle of the calling thread's share, one row a pair: the portable version.
+__attribute__((target("default"))) void gather_force_rows(ParticleStore& p, const PairList& pairs,
+                                                          const PairForces& f) {
   const int* __restrict start = pairs.gather_start.data();
   const int* __restrict pair = pairs.gather_pair.data();
   const auto* __restrict side = pairs.gather_side.data();
-  const double* __restrict fx = f.fx.data();
-  const double* __restrict fy = f.fy.data();
-  const double* __restrict fz = f.fz.data();
-  const double* __restrict tx = f.tx.data();
-  const double* __restrict ty = f.ty.data();
-  const double* __restrict tz = f.tz.data();
-  const IndexRange share = thread_share(n);
+  const double* __restrict rows = f.force_rows.data();
+  const IndexRange share = thread_share(p.size());
   for (std::size_t i = share.begin; i < share.end; ++i) {
     double sfx = 0, sfy = 0, sfz = 0, stx = 0, sty = 0, stz = 0;
     for (int e = start[i]; e < start[i + 1]; ++e) {
-      const int q = pair[e];
+      const double* row = rows + kPairRow * static_cast<std::size_t>(pair[e]);
       // The pair's force acts on its second particle; its first particle takes the opposite. A
       // load, not a branch: the sides of a particle's pairs follow no pattern a predictor learns.
       const double sign = kSideSign[side[e]];
-      sfx += sign * fx[q];
-      sfy += sign * fy[q];
-      sfz += sign * fz[q];
-      stx += tx[q];
-      sty += ty[q];
-      stz += tz[q];
+      sfx += sign * row[0];
+      sfy += sign * row[1];
+      sfz += sign * row[2];
+      stx += row[3];
+      sty += row[4];
+      stz += row[5];
     }
     const double r = p.radius[i];
     p.fx[i] = sfx;
@@ -537,6 +585,43 @@ void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForce
     p.ty[i] = -r * sty;
     p.tz[i] = -r * stz;
   }
+}
+
+// The same sums with a row in one register: each lane adds what the portable version's variable
+// of that field adds, in the same order (a sign of 1 on the torques multiplies exactly), so the
+// bits are the same.
+__attribute__((target("avx512f"))) void gather_force_rows(ParticleStore& p, const PairList& pairs,
+                                                          const PairForces& f) {
+  const int* __restrict start = pairs.gather_start.data();
+  const int* __restrict pair = pairs.gather_pair.data();
+  const auto* __restrict side = pairs.gather_side.data();
+  const double* __restrict rows = f.force_rows.data();
+  // Lanes: fx, fy, fz, tx, ty, tz, and f_n and f_c, which no one reads of the sums.
+  const __m512d sign[2] = {_mm512_set_pd(0, 0, 1, 1, 1, -1, -1, -1),
+                           _mm512_set_pd(0, 0, 1, 1, 1, 1, 1, 1)};
+  const IndexRange share = thread_share(p.size());
+  alignas(64) double sum[8];
+  for (std::size_t i = share.begin; i < share.end; ++i) {
+    __m512d acc = _mm512_setzero_pd();
+    for (int e = start[i]; e < start[i + 1]; ++e) {
+      const __m512d row = _mm512_load_pd(rows + kPairRow * static_cast<std::size_t>(pair[e]));
+      acc = _mm512_add_pd(acc, _mm512_mul_pd(sign[side[e]], row));
+    }
+    _mm512_store_pd(sum, acc);
+    const double r = p.radius[i];
+    p.fx[i] = sum[0];
+    p.fy[i] = sum[1];
+    p.fz[i] = sum[2];
+    p.tx[i] = -r * sum[3];
+    p.ty[i] = -r * sum[4];
+    p.tz[i] = -r * sum[5];
+  }
+}
+
+}  // namespace
+
+void gather_pair_forces(ParticleStore& p, const PairList& pairs, const PairForces& f) {
+  gather_force_rows(p, pairs, f);
 }
 
 void update_wall_candidates(const ParticleStore& p, const PairList& pairs,
@@ -576,63 +661,147 @@ void update_wall_candidates(const ParticleStore& p, const PairList& pairs,
 
 namespace {
 
+// Wall candidates a chunk of add_wall_forces_of_laws() takes at a time.
+constexpr std::size_t kWallChunk = 64;
+
+// A chunk of one wall's candidates, field by field: what wall_contacts_of_chunk() reads (the
+// gap, the particle, its spring) and what it leaves for the particles and the wall's state.
+struct WallChunk {
+  alignas(64) double h[kWallChunk], r[kWallChunk];
+  // The contact's dashpots and the laws' constants at R* = r, m* = m.
+  alignas(64) double gamma_n[kWallChunk], gamma_t[kWallChunk];
+  alignas(64) double normal_constant[kWallChunk], tangential_constant[kWallChunk];
+  alignas(64) double vx[kWallChunk], vy[kWallChunk], vz[kWallChunk];
+  alignas(64) double wx[kWallChunk], wy[kWallChunk], wz[kWallChunk];
+  alignas(64) double spring_x[kWallChunk], spring_y[kWallChunk], spring_z[kWallChunk];
+  alignas(64) double force_x[kWallChunk], force_y[kWallChunk], force_z[kWallChunk];
+  alignas(64) double torque_x[kWallChunk], torque_y[kWallChunk], torque_z[kWallChunk];
+};
+
+// The wall contacts of the chunk's `count` candidates: the contact law of a pair whose second
+// body is the wall, seen from the particle along nw = -normal, with R* = r and m* = m (a wall is
+// of the particles' material). Branch-free, as contact_forces_of_chunk(), whose selects and
+// expressions it repeats: every candidate runs the arithmetic, and one that does not touch
+// selects a spring and a force of +0 and a torque of -0, which leave the particle's sums as they
+// were to the bit (x - (+0) and x + (-0) are x for every x, signed zeros included). Touching, each
+// value is the expression of the laws' functions (spring_onto_tangent_plane(),
+// tangential_force(), contact_dashpots()) term for term.
+template <class Normal, class Tangential>
+AGGLO_TEMPLATE_CLONES void wall_contacts_of_chunk(WallChunk& __restrict w, std::size_t count,
+                                                  const ContactParams& c, Vec3 nw,
+                                                  Vec3 wall_velocity, double friction,
+                                                  double spring_dt) {
+  const double k_n = c.k_n, k_t = c.k_t;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double h = w.h[k], r = w.r[k];
+    const bool touching = h < 0.0;
+    const Vec3 v{w.vx[k], w.vy[k], w.vz[k]}, spin{w.wx[k], w.wy[k], w.wz[k]};
+    const Vec3 vc = wall_velocity - v - cross(r * spin, nw);
+    const double vn = dot(vc, nw);
+    const Vec3 vt = vc - vn * nw;
+    const double gn = w.gamma_n[k], gt = w.gamma_t[k];
+    double root = 0.0;
+    if constexpr (Normal::needs_root || Tangential::needs_root)
+      root = std::sqrt(pick(touching, -h, 0.0));
+    const double fe = Normal::elastic(k_n, w.normal_constant[k], h, root);
+    const double kt = Tangential::stiffness(k_t, w.tangential_constant[k], root);
+    const double fd = -gn * vn;
+    const Vec3 old{w.spring_x[k], w.spring_y[k], w.spring_z[k]};
+    const Vec3 projected = old - dot(old, nw) * nw;
+    const double projected2 = norm2(projected);
+    const double keep_length = std::sqrt(norm2(old) / projected2);
+    const bool degenerate = projected2 <= 0.0;
+    const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
+                      pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
+                      pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+    const Vec3 trial = -(kt * spring + gt * vt);
+    const double pressing = fe + fd;
+    const double limit = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
+    const double magnitude = norm(trial);
+    const bool slides = !(magnitude <= limit);
+    const Vec3 cut = (limit / magnitude) * trial;
+    const Vec3 reset = (-1.0 / kt) * (cut + gt * vt);
+    const Vec3 ft{pick(slides, cut.x, trial.x), pick(slides, cut.y, trial.y),
+                  pick(slides, cut.z, trial.z)};
+    const Vec3 on_wall = pressing * nw + ft;
+    const Vec3 torque = -r * cross(nw, ft);
+    w.spring_x[k] = pick(touching, pick(slides, reset.x, spring.x), 0.0);
+    w.spring_y[k] = pick(touching, pick(slides, reset.y, spring.y), 0.0);
+    w.spring_z[k] = pick(touching, pick(slides, reset.z, spring.z), 0.0);
+    w.force_x[k] = pick(touching, on_wall.x, 0.0);
+    w.force_y[k] = pick(touching, on_wall.y, 0.0);
+    w.force_z[k] = pick(touching, on_wall.z, 0.0);
+    w.torque_x[k] = pick(touching, torque.x, -0.0);
+    w.torque_y[k] = pick(touching, torque.y, -0.0);
+    w.torque_z[k] = pick(touching, torque.z, -0.0);
+  }
+}
+
 template <class Normal, class Tangential>
 void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
                              std::vector<WallContacts>& contacts,
                              const std::vector<WallCandidates>& candidates, const ContactParams& c,
                              double spring_dt) {
   const IndexRange share = thread_share(p.size());
+  WallChunk chunk;
+  // The last particle's R and 1/m, and its dashpots and constants: a wall's candidates mostly
+  // share them (all of them in a granule of one size), and they are a function of R and m alone.
+  double last_r = -1.0, last_inv_mass = -1.0;
+  double gn = 0.0, gt = 0.0, nc = 0.0, tc = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const PlanarWall& wall = walls[w];
     WallContacts& wc = contacts[w];
     const std::vector<int>& near = candidates[w].particles;
     // Seen from the particle (i), the wall (j) lies along -normal.
     const Vec3 nw = -wall.normal;
+    const Vec3 wall_velocity = wall.velocity - wall.frame_velocity;
     // Each thread the candidates in its share of the particles (the list is ascending): a particle
     // that touches two walls (a corner of a box) takes them in wall order from the one thread
     // that also summed its pairs, so no barrier is needed between the walls or before them.
-    const auto from = std::lower_bound(near.begin(), near.end(), static_cast<int>(share.begin));
-    const auto to = std::lower_bound(from, near.end(), static_cast<int>(share.end));
-    for (auto k = from; k != to; ++k) {
-      const int i = *k;
-      const double r = p.radius[i];
-      const double h = wall.gap(p.position(i), r);
-      if (!(h < 0.0)) {
-        wc.spring_x[i] = wc.spring_y[i] = wc.spring_z[i] = 0.0;
-        wc.force_x[i] = wc.force_y[i] = wc.force_z[i] = 0.0;
-        continue;
+    const auto first = std::lower_bound(near.begin(), near.end(), static_cast<int>(share.begin));
+    const auto last = std::lower_bound(first, near.end(), static_cast<int>(share.end));
+    const int* const list = near.data() + (first - near.begin());
+    const std::size_t total = static_cast<std::size_t>(last - first);
+    for (std::size_t from = 0; from < total; from += kWallChunk) {
+      const std::size_t count = std::min(total - from, kWallChunk);
+      const int* const ids = list + from;
+      for (std::size_t k = 0; k < count; ++k) {
+        const int i = ids[k];
+        const double r = p.radius[i];
+        chunk.h[k] = wall.gap(p.position(i), r);
+        chunk.r[k] = r;
+        const double inv_mass = p.inv_mass[i];
+        if (!(r == last_r && inv_mass == last_inv_mass)) {
+          const Dashpots d = contact_dashpots<Normal, Tangential>(c, r, 1.0 / inv_mass);
+          gn = d.normal, gt = d.tangential;
+          nc = Normal::constant(c, r), tc = Tangential::constant(c, r);
+          last_r = r, last_inv_mass = inv_mass;
+        }
+        chunk.gamma_n[k] = gn, chunk.gamma_t[k] = gt;
+        chunk.normal_constant[k] = nc, chunk.tangential_constant[k] = tc;
+        chunk.vx[k] = p.vx[i], chunk.vy[k] = p.vy[i], chunk.vz[k] = p.vz[i];
+        chunk.wx[k] = p.wx[i], chunk.wy[k] = p.wy[i], chunk.wz[k] = p.wz[i];
+        chunk.spring_x[k] = wc.spring_x[i];
+        chunk.spring_y[k] = wc.spring_y[i];
+        chunk.spring_z[k] = wc.spring_z[i];
       }
-      const Vec3 vc = (wall.velocity - wall.frame_velocity) - p.velocity(i) -
-                      cross(r * p.angular_velocity(i), nw);
-      const double vn = dot(vc, nw);
-      const Vec3 vt = vc - vn * nw;
-      const double m = 1.0 / p.inv_mass[i];
-      // A wall is of the particles' material, and R* = r: its dashpots as the pairs' (and the
-      // stability limits') take them, from the laws' stiffness.
-      const Dashpots dashpots = contact_dashpots<Normal, Tangential>(c, r, m);
-      const double gn = dashpots.normal, gt = dashpots.tangential;
-      const ContactForceOfLaws law = contact_force<Normal, Tangential>(
-          c, Normal::constant(c, r), Tangential::constant(c, r), h);
-      const double fe = law.elastic;
-      const double fd = normal_damping(gn, vn, h);
-      const Vec3 old{wc.spring_x[i], wc.spring_y[i], wc.spring_z[i]};
-      const Vec3 spring = spring_onto_tangent_plane(old, nw) + spring_dt * vt;
-      const TangentialForce t =
-          tangential_force(law.stiffness, gt, wall.friction, fe + fd, spring, vt);
-      wc.spring_x[i] = t.spring.x;
-      wc.spring_y[i] = t.spring.y;
-      wc.spring_z[i] = t.spring.z;
-      const Vec3 on_wall = (fe + fd) * nw + t.force;
-      wc.force_x[i] = on_wall.x;
-      wc.force_y[i] = on_wall.y;
-      wc.force_z[i] = on_wall.z;
-      const Vec3 torque = -r * cross(nw, t.force);
-      p.fx[i] -= on_wall.x;
-      p.fy[i] -= on_wall.y;
-      p.fz[i] -= on_wall.z;
-      p.tx[i] += torque.x;
-      p.ty[i] += torque.y;
-      p.tz[i] += torque.z;
+      wall_contacts_of_chunk<Normal, Tangential>(chunk, count, c, nw, wall_velocity, wall.friction,
+                                                 spring_dt);
+      for (std::size_t k = 0; k < count; ++k) {
+        const int i = ids[k];
+        wc.spring_x[i] = chunk.spring_x[k];
+        wc.spring_y[i] = chunk.spring_y[k];
+        wc.spring_z[i] = chunk.spring_z[k];
+        wc.force_x[i] = chunk.force_x[k];
+        wc.force_y[i] = chunk.force_y[k];
+        wc.force_z[i] = chunk.force_z[k];
+        p.fx[i] -= chunk.force_x[k];
+        p.fy[i] -= chunk.force_y[k];
+        p.fz[i] -= chunk.force_z[k];
+        p.tx[i] += chunk.torque_x[k];
+        p.ty[i] += chunk.torque_y[k];
+        p.tz[i] += chunk.torque_z[k];
+      }
     }
   }
 }

@@ -220,7 +220,7 @@ RestMeasures rest_measures(const Simulation& sim, const BoxServo& servo) {
   const ContactSums pairs = ordered_sum<ContactSums>(f.gap.size(), [&](std::size_t q) {
     const double h = f.gap[q];
     if (!(h < 0.0)) return ContactSums{};
-    return ContactSums{0.5 * k_n * h * h, std::abs(f.normal[q]), 1};
+    return ContactSums{0.5 * k_n * h * h, std::abs(f.normal(q)), 1};
   });
   std::vector<int> contacts(p.size(), 0);
   for (std::size_t q = 0; q < f.gap.size(); ++q)

@@ -221,12 +221,12 @@ void write_contacts_vtp(const std::string& path, const Simulation& sim, const Fr
     const vtkIdType ends[2] = {i, j};
     lines->InsertNextCell(2, ends);
     const Vec3 n{f.nx[q], f.ny[q], f.nz[q]};
-    const Vec3 total{f.fx[q], f.fy[q], f.fz[q]};
+    const Vec3 total = f.force(q);
     const auto c = static_cast<vtkIdType>(k);
-    normal_force->SetValue(c, f.normal[q]);
-    capillary->SetValue(c, f.capillary[q]);
+    normal_force->SetValue(c, f.normal(q));
+    capillary->SetValue(c, f.capillary(q));
     // The kernel keeps f = f_n n + f_t whole; f_t is what remains after the normal part.
-    set_vector(tangential, k, total - f.normal[q] * n);
+    set_vector(tangential, k, total - f.normal(q) * n);
     set_vector(force, k, total);
     set_vector(normal, k, n);
     set_vector(branch, k, p.position(j) - p.position(i));

@@ -160,7 +160,7 @@ void EnergyBudget::remember(const Simulation& sim) {
   for (std::size_t q = 0; q < n; ++q) {
     keys_[q] = pairs.key(q);
     gap_[q] = f.gap[q];
-    capillary_[q] = f.capillary[q];
+    capillary_[q] = f.capillary(q);
     damping_[q] = tangential_x_[q] = tangential_y_[q] = tangential_z_[q] = 0.0;
     if (!(f.gap[q] < 0.0)) continue;
     const int i = pairs.first[q], j = pairs.second[q];
@@ -168,7 +168,7 @@ void EnergyBudget::remember(const Simulation& sim) {
     const Vec3 nq{f.nx[q], f.ny[q], f.nz[q]};
     const Vec3 vc = (b.v - a.v) - cross(p.radius[j] * b.w + p.radius[i] * a.w, nq);
     damping_[q] = -coeff.gamma_n[q] * dot(vc, nq);
-    const Vec3 t = tangential_part({f.fx[q], f.fy[q], f.fz[q]}, f.normal[q], nq);
+    const Vec3 t = tangential_part(f.force(q), f.normal(q), nq);
     tangential_x_[q] = t.x;
     tangential_y_[q] = t.y;
     tangential_z_[q] = t.z;
@@ -240,7 +240,7 @@ DissipatedEnergy step_work(const Simulation& sim, const std::vector<std::ptrdiff
     Sum5 out;
     const std::ptrdiff_t o = before[q];
     const double h = f.gap[q];
-    const double fc = f.capillary[q], fc_old = o >= 0 ? old.capillary[o] : 0.0;
+    const double fc = f.capillary(q), fc_old = o >= 0 ? old.capillary[o] : 0.0;
     // A pair new to the list held no bond before (the list covers every bond's reach).
     const double h_old = o >= 0 ? old.gap[o] : h;
     if (fc != 0.0 || fc_old != 0.0) out.e = -0.5 * (fc + fc_old) * (h - h_old);
@@ -259,8 +259,7 @@ DissipatedEnergy step_work(const Simulation& sim, const std::vector<std::ptrdiff
       out.d = coeff.lubrication[q] * vn * vn / std::max(h, floor) * dt;
     }
     const double fd = touching ? -coeff.gamma_n[q] * vn : 0.0;
-    const Vec3 ft =
-        touching ? tangential_part({f.fx[q], f.fy[q], f.fz[q]}, f.normal[q], n) : Vec3{};
+    const Vec3 ft = touching ? tangential_part(f.force(q), f.normal(q), n) : Vec3{};
     const double fd_old = touched ? old.damping[o] : 0.0;
     const Vec3 ft_old = touched ? Vec3{old.tx[o], old.ty[o], old.tz[o]} : Vec3{};
     // The work of this step's forces and the last step's on the step's motion, half each.

@@ -25,7 +25,7 @@ Eigen::Matrix3d stress_moment(const Simulation& sim) {
   const PairForces& f = sim.pair_forces();
   Moment total = ordered_sum<Moment>(pairs.size(), [&](std::size_t q) {
     const int i = pairs.first[q], j = pairs.second[q];
-    return outer({f.fx[q], f.fy[q], f.fz[q]}, p.position(j) - p.position(i));
+    return outer(f.force(q), p.position(j) - p.position(i));
   });
   for (std::size_t w = 0; w < sim.walls().size(); ++w) {
     const PlanarWall& wall = sim.walls()[w];

@@ -1,8 +1,10 @@
 #pragma once
-// The force phase of a step: a kernel over pairs that writes each pair's force to the pair arrays
+// The force phase of a step: a kernel over pairs that writes each pair's force to its pair row
 // (no atomics, no scatter), a gather that sums each particle's pairs in a fixed order, and the wall
 // contacts. Per-pair forces are kept: the stress, the force chains and the VTK output read them.
 #include <vector>
+
+#include "agglo/base/vec3.hpp"
 
 #include "agglo/engine/contact_params.hpp"
 #include "agglo/engine/contacts.hpp"
@@ -13,19 +15,37 @@
 
 namespace agglo {
 
+// A pair's force row (PairForces::force_rows): fx, fy, fz, tx, ty, tz, f_n, f_c.
+constexpr std::size_t kPairRow = 8;
+
 struct PairForces {
-  AlignedVector<double> fx, fy, fz;  // total force on the pair's second particle j (N)
-  AlignedVector<double> nx, ny, nz;  // unit normal from i to j
-  AlignedVector<double> tx, ty, tz;  // n x f_t: torque on i is -R_i (n x f_t), on j -R_j (n x f_t)
-  AlignedVector<double> normal;      // f_n = f_e + f_d + f_c (N), repulsive positive
-  AlignedVector<double> capillary;   // f_c (N), <= 0
-  AlignedVector<double> gap;         // h (m)
+  // Each pair's forces as one 64-byte row, in the order of kPairRow: what the gather reads. A
+  // particle's pairs with a smaller partner lie anywhere in the list; in rows each costs the
+  // gather one cache line, where six arrays cost six. Read them through the accessors below.
+  AlignedVector<double> force_rows;
+  AlignedVector<double> nx, ny, nz;     // unit normal from i to j
+  AlignedVector<double> gap;            // h (m)
   AlignedVector<std::uint8_t> sliding;  // 1 where the Coulomb threshold was reached
   // The kernel's copy of the particles, one 128-byte row each (position, radius, velocity, spin),
   // made anew by every compute_pair_forces(): what it reads of two particles sits in four cache
   // lines, not twenty.
   AlignedVector<double> particle_rows;
   void resize(std::size_t pairs, std::size_t particles);
+
+  // Total force on the pair's second particle j (N); its first particle i takes the opposite.
+  Vec3 force(std::size_t q) const {
+    const double* r = force_rows.data() + kPairRow * q;
+    return {r[0], r[1], r[2]};
+  }
+  // n x f_t: the torque on i is -R_i (n x f_t), on j -R_j (n x f_t).
+  Vec3 torque_lever(std::size_t q) const {
+    const double* r = force_rows.data() + kPairRow * q;
+    return {r[3], r[4], r[5]};
+  }
+  // f_n = f_e + f_d + f_c (N), repulsive positive.
+  double normal(std::size_t q) const { return force_rows[kPairRow * q + 6]; }
+  // f_c (N), <= 0.
+  double capillary(std::size_t q) const { return force_rows[kPairRow * q + 7]; }
 };
 
 // Evaluates every pair's force at the current positions and velocities: the contact force

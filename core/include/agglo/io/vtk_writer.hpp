@@ -49,7 +49,7 @@ struct FrameInfo {
 // Whether pair p belongs in a contacts file: in contact (h < 0) or held by a liquid bond at a
 // distance with a nonzero capillary force. Pairs merely listed by the Verlet list are not.
 inline bool is_interacting(const PairForces& forces, std::size_t p) {
-  return forces.gap[p] < 0.0 || forces.capillary[p] != 0.0;
+  return forces.gap[p] < 0.0 || forces.capillary(p) != 0.0;
 }
 
 // Half-edge (m) of a platen square that spans the particles: 0.6 of the longest edge of their
