@@ -53,7 +53,7 @@ struct ChunkForces {
   alignas(64) double normal[kChunkPairs], capillary[kChunkPairs];
 };
 
-// A particle's row: x, y, z, R, vx, vy, vz, 0 in its first 64 bytes, wx, wy, wz and zeros in the
+// A particle's row: x, y, z, R, vx, vy, vz, 1/m in its first 64 bytes, wx, wy, wz and zeros in the
 // next. One row is two cache lines, where the same fields of the structure of arrays are ten.
 constexpr std::size_t kRow = 16;
 
@@ -63,7 +63,7 @@ void PairForces::resize(std::size_t pairs, std::size_t particles) {
   for (auto* f : {&nx, &ny, &nz, &gap})
     f->resize(pairs);
   sliding.resize(pairs);
-  particle_rows.resize(kRow * particles);  // the zeros between the fields are never written
+  particle_rows.resize(kRow * particles);  // the zeros after the spin are never written
   force_rows.resize(kPairRow * pairs);
 }
 
@@ -530,7 +530,7 @@ void compute_pair_forces(const ParticleStore& p, const PairList& pairs,
   for (std::size_t i = share.begin; i < share.end; ++i) {
     double* row = rows + kRow * i;
     row[0] = p.x[i], row[1] = p.y[i], row[2] = p.z[i], row[3] = p.radius[i];
-    row[4] = p.vx[i], row[5] = p.vy[i], row[6] = p.vz[i];
+    row[4] = p.vx[i], row[5] = p.vy[i], row[6] = p.vz[i], row[7] = p.inv_mass[i];
     row[8] = p.wx[i], row[9] = p.wy[i], row[10] = p.wz[i];
   }
 #pragma omp barrier
@@ -738,11 +738,12 @@ AGGLO_TEMPLATE_CLONES void wall_contacts_of_chunk(WallChunk& __restrict w, std::
 }
 
 template <class Normal, class Tangential>
-void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
+void add_wall_forces_of_laws(ParticleStore& p, const PairForces& f, std::vector<PlanarWall>& walls,
                              std::vector<WallContacts>& contacts,
                              const std::vector<WallCandidates>& candidates, const ContactParams& c,
                              double spring_dt) {
   const IndexRange share = thread_share(p.size());
+  const double* __restrict rows = f.particle_rows.data();
   WallChunk chunk;
   // The last particle's R and 1/m, and its dashpots and constants: a wall's candidates mostly
   // share them (all of them in a granule of one size), and they are a function of R and m alone.
@@ -765,12 +766,15 @@ void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
     for (std::size_t from = 0; from < total; from += kWallChunk) {
       const std::size_t count = std::min(total - from, kWallChunk);
       const int* const ids = list + from;
+      // From the particles' rows, which the pair kernel made of this step's particles: the
+      // fields of a candidate in two cache lines, not eleven.
       for (std::size_t k = 0; k < count; ++k) {
+        const double* row = rows + kRow * static_cast<std::size_t>(ids[k]);
         const int i = ids[k];
-        const double r = p.radius[i];
-        chunk.h[k] = wall.gap(p.position(i), r);
+        const double r = row[3];
+        chunk.h[k] = wall.gap({row[0], row[1], row[2]}, r);
         chunk.r[k] = r;
-        const double inv_mass = p.inv_mass[i];
+        const double inv_mass = row[7];
         if (!(r == last_r && inv_mass == last_inv_mass)) {
           const Dashpots d = contact_dashpots<Normal, Tangential>(c, r, 1.0 / inv_mass);
           gn = d.normal, gt = d.tangential;
@@ -779,8 +783,8 @@ void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
         }
         chunk.gamma_n[k] = gn, chunk.gamma_t[k] = gt;
         chunk.normal_constant[k] = nc, chunk.tangential_constant[k] = tc;
-        chunk.vx[k] = p.vx[i], chunk.vy[k] = p.vy[i], chunk.vz[k] = p.vz[i];
-        chunk.wx[k] = p.wx[i], chunk.wy[k] = p.wy[i], chunk.wz[k] = p.wz[i];
+        chunk.vx[k] = row[4], chunk.vy[k] = row[5], chunk.vz[k] = row[6];
+        chunk.wx[k] = row[8], chunk.wy[k] = row[9], chunk.wz[k] = row[10];
         chunk.spring_x[k] = wc.spring_x[i];
         chunk.spring_y[k] = wc.spring_y[i];
         chunk.spring_z[k] = wc.spring_z[i];
@@ -808,14 +812,15 @@ void add_wall_forces_of_laws(ParticleStore& p, std::vector<PlanarWall>& walls,
 
 }  // namespace
 
-void add_wall_forces(ParticleStore& p, std::vector<PlanarWall>& walls,
+void add_wall_forces(ParticleStore& p, const PairForces& f, std::vector<PlanarWall>& walls,
                      std::vector<WallContacts>& contacts,
                      const std::vector<WallCandidates>& candidates, const ContactParams& c,
                      double spring_dt) {
-  with_contact_laws(
-      c.normal_law, c.tangential_law, [&]<class Normal, class Tangential>(Normal, Tangential) {
-        add_wall_forces_of_laws<Normal, Tangential>(p, walls, contacts, candidates, c, spring_dt);
-      });
+  with_contact_laws(c.normal_law, c.tangential_law,
+                    [&]<class Normal, class Tangential>(Normal, Tangential) {
+                      add_wall_forces_of_laws<Normal, Tangential>(p, f, walls, contacts, candidates,
+                                                                  c, spring_dt);
+                    });
 }
 
 void sum_wall_forces(std::vector<PlanarWall>& walls, const std::vector<WallContacts>& contacts,

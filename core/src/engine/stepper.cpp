@@ -93,7 +93,8 @@ void Simulation::evaluate_forces(PairState& state, std::vector<WallContacts>& wa
     compute_pair_forces(particles_, pairs_, pair_coefficients_, state, params_, spring_dt,
                         pair_forces_);
     gather_pair_forces(particles_, pairs_, pair_forces_);
-    add_wall_forces(particles_, walls_, wall_state, wall_candidates_, params_, spring_dt);
+    add_wall_forces(particles_, pair_forces_, walls_, wall_state, wall_candidates_, params_,
+                    spring_dt);
     if (gravity) add_body_acceleration(particles_, gravity_);
     if (then_kick) half_kick();
   }

@@ -26,9 +26,9 @@ struct PairForces {
   AlignedVector<double> nx, ny, nz;     // unit normal from i to j
   AlignedVector<double> gap;            // h (m)
   AlignedVector<std::uint8_t> sliding;  // 1 where the Coulomb threshold was reached
-  // The kernel's copy of the particles, one 128-byte row each (position, radius, velocity, spin),
-  // made anew by every compute_pair_forces(): what it reads of two particles sits in four cache
-  // lines, not twenty.
+  // The kernel's copy of the particles, one 128-byte row each (position, radius, velocity, 1/m,
+  // spin), made anew by every compute_pair_forces(): what it reads of two particles sits in four
+  // cache lines, not twenty. The walls read their candidates from them too.
   AlignedVector<double> particle_rows;
   void resize(std::size_t pairs, std::size_t particles);
 
@@ -74,9 +74,10 @@ void update_wall_candidates(const ParticleStore& particles, const PairList& pair
                             std::vector<WallCandidates>& candidates);
 
 // Adds the wall contacts of the candidates to the particles' forces and torques, wall by wall,
-// and keeps each contact's force on the wall in `contacts`.
-void add_wall_forces(ParticleStore& particles, std::vector<PlanarWall>& walls,
-                     std::vector<WallContacts>& contacts,
+// and keeps each contact's force on the wall in `contacts`. Reads the particles through the rows
+// of `forces`, so it runs after compute_pair_forces() of the same step.
+void add_wall_forces(ParticleStore& particles, const PairForces& forces,
+                     std::vector<PlanarWall>& walls, std::vector<WallContacts>& contacts,
                      const std::vector<WallCandidates>& candidates, const ContactParams& params,
                      double spring_dt);
 
