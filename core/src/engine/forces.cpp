@@ -51,6 +51,9 @@ struct ChunkForces {
   alignas(64) double fx[kChunkPairs], fy[kChunkPairs], fz[kChunkPairs];
   alignas(64) double tx[kChunkPairs], ty[kChunkPairs], tz[kChunkPairs];
   alignas(64) double normal[kChunkPairs], capillary[kChunkPairs];
+  // The sliding flags as 64-bit lanes: a byte store in the vector loop would make GCC take 32
+  // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
+  alignas(64) std::int64_t sliding[kChunkPairs];
 };
 
 // A particle's row: x, y, z, R, vx, vy, vz, 1/m in its first 64 bytes, wx, wy, wz and zeros in the
@@ -177,11 +180,12 @@ __attribute__((target("avx512f"))) void load_pair_particles(std::size_t begin, s
   load_pair_particles_scalar(begin, whole, count, first, second, rows, c);
 }
 
-// Writes the chunk's forces out as the rows of its `count` pairs, from L1. Two versions, as the
-// loader; both copy the same doubles.
-inline void store_force_rows_scalar(const ChunkForces& c, std::size_t from, std::size_t count,
-                                    double* __restrict rows) {
+// Writes the chunk's forces out as the rows of its `count` pairs, and its sliding flags as bytes,
+// from L1. Two versions, as the loader; both copy the same doubles.
+inline void store_chunk_forces_scalar(const ChunkForces& c, std::size_t from, std::size_t count,
+                                      double* __restrict rows, std::uint8_t* __restrict sliding) {
   for (std::size_t k = from; k < count; ++k) {
+    sliding[k] = static_cast<std::uint8_t>(c.sliding[k]);
     double* row = rows + kPairRow * k;
     row[0] = c.fx[k], row[1] = c.fy[k], row[2] = c.fz[k];
     row[3] = c.tx[k], row[4] = c.ty[k], row[5] = c.tz[k];
@@ -189,16 +193,21 @@ inline void store_force_rows_scalar(const ChunkForces& c, std::size_t from, std:
   }
 }
 
-__attribute__((target("default"))) void store_force_rows(const ChunkForces& c, std::size_t count,
-                                                         double* __restrict rows) {
-  store_force_rows_scalar(c, 0, count, rows);
+__attribute__((target("default"))) void store_chunk_forces(const ChunkForces& c, std::size_t count,
+                                                           double* __restrict rows,
+                                                           std::uint8_t* __restrict sliding) {
+  store_chunk_forces_scalar(c, 0, count, rows, sliding);
 }
 
-// Eight pairs' eight fields turned into their eight rows in registers.
-__attribute__((target("avx512f"))) void store_force_rows(const ChunkForces& c, std::size_t count,
-                                                         double* __restrict rows) {
+// Eight pairs' eight fields turned into their eight rows in registers, and their eight flags
+// narrowed to bytes in one instruction.
+__attribute__((target("avx512f"))) void store_chunk_forces(const ChunkForces& c, std::size_t count,
+                                                           double* __restrict rows,
+                                                           std::uint8_t* __restrict sliding) {
   const std::size_t whole = count - count % 8;
   for (std::size_t k = 0; k < whole; k += 8) {
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(sliding + k),
+                     _mm512_cvtepi64_epi8(_mm512_load_si512(c.sliding + k)));
     const __m512d fields[8] = {_mm512_load_pd(c.fx + k),     _mm512_load_pd(c.fy + k),
                                _mm512_load_pd(c.fz + k),     _mm512_load_pd(c.tx + k),
                                _mm512_load_pd(c.ty + k),     _mm512_load_pd(c.tz + k),
@@ -208,7 +217,7 @@ __attribute__((target("avx512f"))) void store_force_rows(const ChunkForces& c, s
     for (int m = 0; m < 8; ++m)
       _mm512_store_pd(rows + kPairRow * (k + m), r[m]);
   }
-  store_force_rows_scalar(c, whole, count, rows);
+  store_chunk_forces_scalar(c, whole, count, rows, sliding);
 }
 #if !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -479,9 +488,6 @@ template <class Normal, class Tangential, class Law>
 void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleStore& p,
                              const PairList& pairs, const PairCoefficients& coeff, PairState& state,
                              const ContactParams& c, double spring_dt, PairForces& out) {
-  // The sliding flags as 64-bit lanes: a byte store in the vector loop would make GCC take 32
-  // pairs at a time, and the doubles of 32 pairs do not fit in the registers.
-  alignas(64) std::int64_t sliding[kChunkPairs];
   ChunkParticles particles;
   ChunkForces forces;
   for (std::size_t from = begin; from < end; from += kChunkPairs) {
@@ -493,9 +499,7 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
         coeff.normal_constant.data(), coeff.tangential_constant.data(), state.spring_x.data(),
         state.spring_y.data(), state.spring_z.data(), forces.fx, forces.fy, forces.fz,
         out.nx.data(), out.ny.data(), out.nz.data(), forces.tx, forces.ty, forces.tz, forces.normal,
-        forces.capillary, out.gap.data(), sliding, c.k_n, c.k_t, c.friction, spring_dt);
-    for (std::size_t k = 0; k < count; ++k)
-      out.sliding[from + k] = static_cast<std::uint8_t>(sliding[k]);
+        forces.capillary, out.gap.data(), forces.sliding, c.k_n, c.k_t, c.friction, spring_dt);
     capillary_forces_of_chunk<Law>(
         from, count, state.bond_volume.data(), coeff.bridge_force.data(),
         coeff.bridge_shape_a.data(), coeff.bridge_shape_b.data(), coeff.bond_scale.data(),
@@ -507,7 +511,8 @@ void contact_forces_of_block(std::size_t begin, std::size_t end, const ParticleS
                                   coeff.lubrication.data(), coeff.lubrication_gap.data(),
                                   out.gap.data(), out.nx.data(), out.ny.data(), out.nz.data(),
                                   forces.fx, forces.fy, forces.fz, forces.normal);
-    store_force_rows(forces, count, out.force_rows.data() + kPairRow * from);
+    store_chunk_forces(forces, count, out.force_rows.data() + kPairRow * from,
+                       out.sliding.data() + from);
   }
 }
 
