@@ -33,4 +33,11 @@ if(AGGLO_BUILD_TESTS)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/compare-check-hertz)
   set_tests_properties(compare_lammps_check_hertz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=1")
+  # The portable kernels against the AVX-512 ones, bit for bit (valgrind hides AVX-512); skipped
+  # (code 77) without valgrind or without AVX-512.
+  add_test(NAME portable_path_same_bits
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/portable-bits --pack-exe $<TARGET_FILE:agglo-pack>
+                   --workload-exe $<TARGET_FILE:agglo-workload>
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/portable-bits)
+  set_tests_properties(portable_path_same_bits PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
