@@ -447,6 +447,62 @@ TEST(StudyApp, AggregatesAndTrendsOfSyntheticSummaries) {
               std::sqrt(0.02), 1e-12);
 }
 
+// The error bars of Figs. 4 and 5 are standard errors, sd / sqrt(n), worked out here from the
+// synthetic samples; Fig. 5 shows the highest friction measured at every size ratio, so a grid
+// still being filled (size ratio 5 not yet run at mu = 1) shows mu = 0.4 whole.
+std::vector<std::vector<double>> numbers_of(const std::string& text) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::vector<double> row;
+    for (double v; words >> v;)
+      row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(StudyApp, FiguresShowStandardErrorsAndTheWholeSizeRatioCurve) {
+  const std::string dir = folder("figures");
+  fs::remove_all(dir);
+  write_all(dir + "/grid.toml", kSynthetic);
+  const fs::path out = dir + "/study";
+  write_synthetic(out / "runs");
+  const std::string args =
+      "--config " + dir + "/grid.toml --out " + out.string() + " --report-only --gnuplot none";
+  ASSERT_EQ(test::run_app("study", args).exit_code, 0);
+  EXPECT_NE(read_all(out / "fig5_size_ratio.dat").find("# friction 1:"), std::string::npos);
+
+  // Fig. 4: friction, mean, sd, count, standard error; the size-ratio-1 block first.
+  const auto fig4 = numbers_of(read_all(out / "fig4_peak_vs_friction.dat"));
+  ASSERT_EQ(fig4.size(), 6u);
+  for (const auto& row : fig4)
+    ASSERT_EQ(row.size(), 5u);
+  EXPECT_NEAR(fig4[0][4], 0.2 / std::sqrt(3.0), 1e-12);                    // {1.0, 1.2, 1.4}
+  EXPECT_NEAR(fig4[1][4], std::sqrt(0.28 / 3.0) / std::sqrt(3.0), 1e-12);  // {2.0, 2.2, 2.6}
+  EXPECT_NEAR(fig4[2][4], 0.1 / std::sqrt(3.0), 1e-12);                    // {2.1, 2.2, 2.3}
+
+  // Size ratio 5 not run at mu = 1: Fig. 5 falls back to mu = 0.4, both size ratios. The report
+  // still comes, with exit code 1 for the points not run.
+  for (int s = 0; s < 3; ++s)
+    fs::remove_all(out / "runs" / fmt::format("sr5/s{}/mu1.00", s));
+  ASSERT_EQ(test::run_app("study", args).exit_code, 1);
+  const std::string fig5_text = read_all(out / "fig5_size_ratio.dat");
+  EXPECT_NE(fig5_text.find("# friction 0.4:"), std::string::npos) << fig5_text;
+  const auto fig5 = numbers_of(fig5_text);
+  ASSERT_EQ(fig5.size(), 2u);
+  ASSERT_EQ(fig5[0].size(), 8u);
+  EXPECT_EQ(fig5[0][0], 1.0);
+  EXPECT_NEAR(fig5[0][1], 6.8 / 3.0, 1e-12);
+  EXPECT_NEAR(fig5[0][2], std::sqrt(0.28 / 3.0) / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(fig5[0][4], 0.01 / std::sqrt(3.0), 1e-12);  // Phi {0.60, 0.61, 0.62}
+  EXPECT_NEAR(fig5[0][6], 1.0 / std::sqrt(3.0), 1e-12);   // Z {5, 6, 7}
+  EXPECT_EQ(fig5[1][0], 5.0);
+  EXPECT_NEAR(fig5[1][1], 13.3 / 3.0, 1e-12);  // {4.0, 4.4, 4.9}
+}
+
 // A study over liquid amounts (study.liquid): one folder of results an amount, every run in the
 // top study.csv, and each trend judged under both mean radii. Synthetic summaries: under the
 // number mean sigma_p/sigma_c stays at 1 from size ratio 1 to 5, under the volume mean it goes

@@ -3,7 +3,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <numeric>
@@ -42,85 +44,96 @@ void write(const fs::path& path, const std::string& text) {
   io::write_file_atomically(path.string(), [&](std::ostream& s) { s << text; });
 }
 
-// Fig. 3: sigma_zz/sigma_c against strain, one curve per friction, at size ratio 1 (else the
-// smallest of the grid), from the lowest-numbered finished sample of each friction.
+// Fig. 3: sigma_zz/sigma_c against strain, one curve per friction, one panel per size ratio (the
+// paper shows size ratio 1), from the lowest-numbered finished sample of each point.
 Figure fig3(const fs::path& out, const Grid& grid, const std::vector<RunRecord>& runs) {
   Figure f{"fig3_stress_strain", "", false, false};
-  std::size_t a = by_value(grid.size_ratios).front();
-  for (std::size_t i = 0; i < grid.size_ratios.size(); ++i)
-    if (grid.size_ratios[i] == 1.0) a = i;
-  const double alpha = grid.size_ratios[a];
-  std::string data = fmt::format(
-      "# sigma_zz/sigma_c (stress_ratio of series.csv) against strain at size ratio {}; one "
-      "block per friction\n",
-      alpha);
-  std::vector<std::string> curves;
+  std::string data =
+      "# sigma_zz/sigma_c (stress_ratio of series.csv) against strain; one block per size ratio "
+      "and friction\n";
   const std::vector<std::size_t> order = by_value(grid.frictions);
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const std::size_t m = order[k];
-    const RunRecord* best = nullptr;
-    for (const RunRecord& r : runs)
-      if (r.point->size_index == a && r.point->friction_index == m && !r.strain.empty() &&
-          (!best || r.point->sample < best->point->sample))
-        best = &r;
-    if (!best) continue;
-    data += fmt::format("# friction {} (runs/{})\n# strain stress_ratio\n", grid.frictions[m],
-                        best->point->name);
-    for (std::size_t i = 0; i < best->strain.size(); ++i)
-      data += fmt::format("{} {}\n", best->strain[i], best->stress_ratio[i]);
-    data += "\n\n";
-    const double frac = order.size() > 1 ? static_cast<double>(k) / (order.size() - 1) : 0.0;
-    curves.push_back(fmt::format(
-        "\"{}.dat\" index {} using 1:2 with lines lw 2 lc palette frac {:.3f} title \"{}\"", f.name,
-        curves.size(), frac, grid.frictions[m]));
+  std::vector<std::string> panels;
+  std::size_t blocks = 0;
+  for (const std::size_t a : by_value(grid.size_ratios)) {
+    std::vector<std::string> curves;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t m = order[k];
+      const RunRecord* best = nullptr;
+      for (const RunRecord& r : runs)
+        if (r.point->size_index == a && r.point->friction_index == m && !r.strain.empty() &&
+            (!best || r.point->sample < best->point->sample))
+          best = &r;
+      if (!best) continue;
+      data += fmt::format("# size ratio {}, friction {} (runs/{})\n# strain stress_ratio\n",
+                          grid.size_ratios[a], grid.frictions[m], best->point->name);
+      for (std::size_t i = 0; i < best->strain.size(); ++i)
+        data += fmt::format("{} {}\n", best->strain[i], best->stress_ratio[i]);
+      data += "\n\n";
+      const double frac = order.size() > 1 ? static_cast<double>(k) / (order.size() - 1) : 0.0;
+      curves.push_back(fmt::format(
+          "\"{}.dat\" index {} using 1:2 with lines lw 2 lc palette frac {:.3f} title \"{}\"",
+          f.name, blocks++, frac, grid.frictions[m]));
+    }
+    if (curves.empty()) continue;
+    std::string panel = fmt::format("set title \"size ratio {}\"\nplot ", grid.size_ratios[a]);
+    for (std::size_t i = 0; i < curves.size(); ++i)
+      panel += (i ? ", \\\n     " : "") + curves[i];
+    panels.push_back(panel + "\n");
   }
-  f.caption = fmt::format(
-      "Fig. 3: σ_zz/σ_c against the strain for each friction, size ratio {} (one sample "
-      "each: the lowest-numbered finished one)",
-      alpha);
+  f.caption =
+      "Fig. 3: σ_zz/σ_c against the strain for each friction, one panel per size ratio (one "
+      "sample each: the lowest-numbered finished one)";
   write(out / (f.name + ".dat"), data);
-  std::string script = preamble(f.name, f.caption, 900, 650) +
+  const int width = 300 + 600 * static_cast<int>(std::max<std::size_t>(panels.size(), 1));
+  std::string script = preamble(f.name, f.caption, width, 600) +
                        "set xlabel \"vertical strain ε\"\n"
-                       "set ylabel \"σ_{zz} / σ_c\"\n" +
-                       fmt::format("set title \"size ratio {}\"\n", alpha) +
+                       "set ylabel \"σ_{zz} / σ_c\"\n"
                        "set key outside right title \"μ\"\n"
                        "set autoscale xfix\n"
                        "set palette defined (0 \"#2166ac\", 1 \"#b2182b\")\n"
                        "unset colorbox\n";
-  if (!curves.empty()) {
-    script += "plot ";
-    for (std::size_t i = 0; i < curves.size(); ++i)
-      script += (i ? ", \\\n     " : "") + curves[i];
-    script += "\n";
+  if (!panels.empty()) {
+    script += fmt::format("set multiplot layout 1,{}\n", panels.size());
+    for (const std::string& panel : panels)
+      script += panel;
+    script += "unset multiplot\n";
   }
   write(out / (f.name + ".gp"), script);
-  f.has_data = !curves.empty();
+  f.has_data = !panels.empty();
   return f;
 }
 
+// The standard error of a mean over the samples, sd / sqrt(n): what the error bars of Figs. 4
+// and 5 show, so that two points whose bars do not meet differ by about two of them. Zero for
+// one sample.
+double standard_error(const Stat& s) {
+  return s.count > 1 ? s.std / std::sqrt(static_cast<double>(s.count)) : 0.0;
+}
+
 // Fig. 4: mean sigma_p/sigma_c against friction, one curve per size ratio, error bars one
-// standard deviation over the samples.
+// standard error over the samples.
 Figure fig4(const fs::path& out, const Grid& grid, const std::vector<GridPoint>& points) {
   Figure f{"fig4_peak_vs_friction", "", false, false};
   f.caption =
       "Fig. 4: σ_p/σ_c against the friction, one curve per size ratio (mean over the "
-      "samples, error bars one standard deviation)";
+      "samples, error bars one standard error of the mean)";
   std::string data =
-      "# mean and sample standard deviation of peak_stress_ratio over the samples; one block per "
-      "size ratio\n";
+      "# mean, sample standard deviation and standard error (sd / sqrt(count)) of "
+      "peak_stress_ratio over the samples; one block per size ratio\n";
   std::vector<std::string> curves;
   for (const std::size_t a : by_value(grid.size_ratios)) {
     std::string block;
     for (const std::size_t m : by_value(grid.frictions))
       if (const GridPoint* g = find(points, a, m)) {
         const Stat& s = g->at("peak_stress_ratio");
-        block += fmt::format("{} {} {} {}\n", g->friction, s.mean, s.std, s.count);
+        block +=
+            fmt::format("{} {} {} {} {}\n", g->friction, s.mean, s.std, s.count, standard_error(s));
       }
     if (block.empty()) continue;
-    data += fmt::format("# size ratio {}\n# friction mean std count\n{}\n\n", grid.size_ratios[a],
-                        block);
+    data += fmt::format("# size ratio {}\n# friction mean std count standard_error\n{}\n\n",
+                        grid.size_ratios[a], block);
     curves.push_back(
-        fmt::format("\"{}.dat\" index {} using 1:2:3 with yerrorlines lw 2 pt 7 title \"α = {}\"",
+        fmt::format("\"{}.dat\" index {} using 1:2:5 with yerrorlines lw 2 pt 7 title \"α = {}\"",
                     f.name, curves.size(), grid.size_ratios[a]));
   }
   write(out / (f.name + ".dat"), data);
@@ -141,26 +154,41 @@ Figure fig4(const fs::path& out, const Grid& grid, const std::vector<GridPoint>&
   return f;
 }
 
-// Fig. 5: sigma_p/sigma_c, Phi and Z against size ratio at the highest friction, three panels.
+// Fig. 5: sigma_p/sigma_c, Phi and Z against size ratio at high friction, three panels: the
+// highest friction measured at every size ratio of the grid, so that a grid still being filled
+// shows its whole size-ratio curve (the highest friction with any point where none is whole).
 Figure fig5(const fs::path& out, const Grid& grid, const std::vector<GridPoint>& points) {
   Figure f{"fig5_size_ratio", "", false, false};
-  const std::size_t m = by_value(grid.frictions).back();
+  const std::vector<std::size_t> frictions = by_value(grid.frictions);
+  const auto measured = [&](std::size_t m, bool every) {
+    std::size_t n = 0;
+    for (std::size_t a = 0; a < grid.size_ratios.size(); ++a)
+      n += find(points, a, m) != nullptr;
+    return every ? n == grid.size_ratios.size() : n > 0;
+  };
+  std::size_t m = frictions.back();
+  bool chosen = false;
+  for (const bool every : {true, false}) {
+    for (auto it = frictions.rbegin(); it != frictions.rend() && !chosen; ++it)
+      if (measured(*it, every)) m = *it, chosen = true;
+  }
   const double mu = grid.frictions[m];
   f.caption = fmt::format(
       "Fig. 5: σ_p/σ_c (a), packing fraction Φ (b) and wet coordination Z (c) against "
-      "the size ratio at friction {} (mean over the samples, error bars one standard deviation)",
+      "the size ratio at friction {} (mean over the samples, error bars one standard error of the "
+      "mean)",
       mu);
   std::string rows;
   for (const std::size_t a : by_value(grid.size_ratios))
     if (const GridPoint* g = find(points, a, m)) {
       const Stat &s = g->at("peak_stress_ratio"), &phi = g->at("packing_fraction"),
                  &z = g->at("wet_coordination");
-      rows += fmt::format("{} {} {} {} {} {} {} {}\n", g->size_ratio, s.mean, s.std, phi.mean,
-                          phi.std, z.mean, z.std, g->runs);
+      rows += fmt::format("{} {} {} {} {} {} {} {}\n", g->size_ratio, s.mean, standard_error(s),
+                          phi.mean, standard_error(phi), z.mean, standard_error(z), g->runs);
     }
   write(out / (f.name + ".dat"),
-        fmt::format("# friction {}: means and sample standard deviations over the samples\n"
-                    "# size_ratio peak_stress_ratio std packing_fraction std wet_coordination std "
+        fmt::format("# friction {}: means and standard errors (sd / sqrt(runs)) over the samples\n"
+                    "# size_ratio peak_stress_ratio se packing_fraction se wet_coordination se "
                     "runs\n{}",
                     mu, rows));
   std::string script = preamble(f.name, f.caption, 1500, 520) +

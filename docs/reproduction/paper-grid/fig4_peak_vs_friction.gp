@@ -1,4 +1,4 @@
-# agglo-study: Fig. 4: σ_p/σ_c against the friction, one curve per size ratio (mean over the samples, error bars one standard deviation)
+# agglo-study: Fig. 4: σ_p/σ_c against the friction, one curve per size ratio (mean over the samples, error bars one standard error of the mean)
 # Data: fig4_peak_vs_friction.dat beside this file. Redraw with `gnuplot fig4_peak_vs_friction.gp` in this folder.
 if (!exists("outfile")) outfile = "fig4_peak_vs_friction.png"
 set encoding utf8
@@ -14,6 +14,6 @@ set ylabel "σ_p / σ_c"
 set key top left
 set yrange [0:*]
 set offsets 0.05, 0.05, 0, 0
-plot "fig4_peak_vs_friction.dat" index 0 using 1:2:3 with yerrorlines lw 2 pt 7 title "α = 1", \
-     "fig4_peak_vs_friction.dat" index 1 using 1:2:3 with yerrorlines lw 2 pt 7 title "α = 2", \
-     "fig4_peak_vs_friction.dat" index 2 using 1:2:3 with yerrorlines lw 2 pt 7 title "α = 5"
+plot "fig4_peak_vs_friction.dat" index 0 using 1:2:5 with yerrorlines lw 2 pt 7 title "α = 1", \
+     "fig4_peak_vs_friction.dat" index 1 using 1:2:5 with yerrorlines lw 2 pt 7 title "α = 2", \
+     "fig4_peak_vs_friction.dat" index 2 using 1:2:5 with yerrorlines lw 2 pt 7 title "α = 5"
