@@ -450,9 +450,10 @@ TEST(StudyApp, AggregatesAndTrendsOfSyntheticSummaries) {
 // The error bars of Figs. 4 and 5 are standard errors, sd / sqrt(n), worked out here from the
 // synthetic samples; Fig. 5 shows the highest friction measured at every size ratio, so a grid
 // still being filled (size ratio 5 not yet run at mu = 1) shows mu = 0.4 whole.
-std::vector<std::vector<double>> numbers_of(const std::string& text) {
+// The rows of numbers of a figure's .dat file (comments and blank lines skipped).
+std::vector<std::vector<double>> numbers_of(const fs::path& path) {
   std::vector<std::vector<double>> rows;
-  std::istringstream in(text);
+  std::istringstream in(read_all(path));
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
@@ -476,7 +477,7 @@ TEST(StudyApp, FiguresShowStandardErrorsAndTheWholeSizeRatioCurve) {
   EXPECT_NE(read_all(out / "fig5_size_ratio.dat").find("# friction 1:"), std::string::npos);
 
   // Fig. 4: friction, mean, sd, count, standard error; the size-ratio-1 block first.
-  const auto fig4 = numbers_of(read_all(out / "fig4_peak_vs_friction.dat"));
+  const auto fig4 = numbers_of(out / "fig4_peak_vs_friction.dat");
   ASSERT_EQ(fig4.size(), 6u);
   for (const auto& row : fig4)
     ASSERT_EQ(row.size(), 5u);
@@ -491,7 +492,7 @@ TEST(StudyApp, FiguresShowStandardErrorsAndTheWholeSizeRatioCurve) {
   ASSERT_EQ(test::run_app("study", args).exit_code, 1);
   const std::string fig5_text = read_all(out / "fig5_size_ratio.dat");
   EXPECT_NE(fig5_text.find("# friction 0.4:"), std::string::npos) << fig5_text;
-  const auto fig5 = numbers_of(fig5_text);
+  const auto fig5 = numbers_of(out / "fig5_size_ratio.dat");
   ASSERT_EQ(fig5.size(), 2u);
   ASSERT_EQ(fig5[0].size(), 8u);
   EXPECT_EQ(fig5[0][0], 1.0);
@@ -710,20 +711,7 @@ variants = ["compress.inertial_number=1e-2", "run.spring_safety=0.05",
   EXPECT_NE(report.find("| +30.0 "), std::string::npos) << report;
   // A figure per setting varied alone, with the base at its own value; none for the pair.
   // Rows of "value mean std samples".
-  const auto rows_of = [](const fs::path& path) {
-    std::vector<std::vector<double>> out;
-    std::istringstream in(read_all(path));
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream cells(line);
-      std::vector<double> row;
-      for (double x; cells >> x;)
-        row.push_back(x);
-      out.push_back(row);
-    }
-    return out;
-  };
-  const auto fig = rows_of(out / "convergence_inertial_number.dat");
+  const auto fig = numbers_of(out / "convergence_inertial_number.dat");
   ASSERT_EQ(fig.size(), 2u);
   EXPECT_EQ(fig[0][0], 1e-3);  // the base at its own value, sorted
   EXPECT_NEAR(fig[0][1], 1.1, 1e-12);
@@ -731,7 +719,7 @@ variants = ["compress.inertial_number=1e-2", "run.spring_safety=0.05",
   EXPECT_EQ(fig[0][3], 2);
   EXPECT_EQ(fig[1][0], 1e-2);
   EXPECT_NEAR(fig[1][1], 1.43, 1e-12);
-  const auto safety = rows_of(out / "convergence_spring_safety.dat");
+  const auto safety = numbers_of(out / "convergence_spring_safety.dat");
   ASSERT_EQ(safety.size(), 2u);
   EXPECT_EQ(safety[0][0], 0.05);
   EXPECT_NEAR(safety[0][1], 1.11, 1e-12);

@@ -24,6 +24,19 @@ inline double pick(bool condition, double a, double b) {
   return condition ? a : b;
 }
 
+// The spring carried into the tangent plane of normal n with its length kept
+// (spring_onto_tangent_plane(), with a select for a spring with nothing left in the plane) and
+// advanced by v_t dt: the expressions of the laws' functions, branch-free, for the vector loops.
+[[gnu::always_inline]] inline Vec3 advanced_spring(Vec3 old, Vec3 n, double spring_dt, Vec3 vt) {
+  const Vec3 projected = old - dot(old, n) * n;
+  const double projected2 = norm2(projected);
+  const double keep_length = std::sqrt(norm2(old) / projected2);
+  const bool degenerate = projected2 <= 0.0;
+  return {pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
+          pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
+          pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+}
+
 // Pairs per unit of work of the threaded kernels: small enough to share out evenly, large enough
 // for the vector loop inside.
 constexpr std::size_t kPairBlock = 512;
@@ -308,14 +321,7 @@ AGGLO_TEMPLATE_CLONES void contact_forces_of_chunk(
     // Apart this is -gn * 0 = -0, which fe + fd turns into +0 (fe is +0): the bits of 0. The
     // select goes on v_n, not on the product, so the load of gn is not a conditional one.
     const double fd = -gn * pick(touching, s.vn[k], 0.0);
-    const Vec3 old{spring_x[q], spring_y[q], spring_z[q]};
-    const Vec3 projected = old - dot(old, n) * n;
-    const double projected2 = norm2(projected);
-    const double keep_length = std::sqrt(norm2(old) / projected2);
-    const bool degenerate = projected2 <= 0.0;
-    const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
-                      pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
-                      pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+    const Vec3 spring = advanced_spring({spring_x[q], spring_y[q], spring_z[q]}, n, spring_dt, vt);
     const Vec3 trial = -(kt * spring + gt * vt);
     const double pressing = fe + fd;
     // The liquid bridge's pull, f_c, is added by capillary_forces_of_chunk().
@@ -711,14 +717,8 @@ AGGLO_TEMPLATE_CLONES void wall_contacts_of_chunk(WallChunk& __restrict w, std::
     const double fe = Normal::elastic(k_n, w.normal_constant[k], h, root);
     const double kt = Tangential::stiffness(k_t, w.tangential_constant[k], root);
     const double fd = -gn * vn;
-    const Vec3 old{w.spring_x[k], w.spring_y[k], w.spring_z[k]};
-    const Vec3 projected = old - dot(old, nw) * nw;
-    const double projected2 = norm2(projected);
-    const double keep_length = std::sqrt(norm2(old) / projected2);
-    const bool degenerate = projected2 <= 0.0;
-    const Vec3 spring{pick(degenerate, 0.0, keep_length * projected.x) + spring_dt * vt.x,
-                      pick(degenerate, 0.0, keep_length * projected.y) + spring_dt * vt.y,
-                      pick(degenerate, 0.0, keep_length * projected.z) + spring_dt * vt.z};
+    const Vec3 spring =
+        advanced_spring({w.spring_x[k], w.spring_y[k], w.spring_z[k]}, nw, spring_dt, vt);
     const Vec3 trial = -(kt * spring + gt * vt);
     const double pressing = fe + fd;
     const double limit = friction * pick(0.0 < pressing, pressing, 0.0);  // std::max(0.0, ...)
