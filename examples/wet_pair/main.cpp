@@ -49,7 +49,7 @@ int main() {
       sim.particles().set_velocity(i, {0, 0, 0});
     sim.step();
     const double gap = sim.pair_forces().gap[0];
-    const double engine = sim.pair_forces().capillary[0];
+    const double engine = sim.pair_forces().capillary(0);
     const double law = gap <= h_max ? -kappa * radius * std::exp(-gap / lambda) : 0.0;
     const bool ok = std::abs(engine - law) <= 1e-12 * std::abs(law);
     failures += !ok;

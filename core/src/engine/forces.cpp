@@ -43,7 +43,7 @@ constexpr std::size_t kPairBlock = 512;
 
 // Pairs a chunk of contact_forces_of_block() takes through its three passes. The chunk's
 // particles (20 KB), the values handed from one pass to the next (a dozen buffers of this
-// length, 12 KB) and its forces (8 KB), all on the stack, stay in L1 cache.
+// length, 12 KB) and its forces and sliding flags (9 KB), all on the stack, stay in L1 cache.
 constexpr std::size_t kChunkPairs = 128;
 
 // The two particles of each pair of a chunk, field by field: what pass 1 reads, loaded from the
@@ -821,6 +821,8 @@ void add_wall_forces(ParticleStore& p, const PairForces& f, std::vector<PlanarWa
                      std::vector<WallContacts>& contacts,
                      const std::vector<WallCandidates>& candidates, const ContactParams& c,
                      double spring_dt) {
+  if (f.particle_rows.size() != kRow * p.size())
+    throw std::logic_error("add_wall_forces: no particle rows of this step (compute_pair_forces)");
   with_contact_laws(c.normal_law, c.tangential_law,
                     [&]<class Normal, class Tangential>(Normal, Tangential) {
                       add_wall_forces_of_laws<Normal, Tangential>(p, f, walls, contacts, candidates,

@@ -55,7 +55,8 @@ Stiffnesses reference_stiffness(const ContactParams& c, double effective_radius)
 // A contact's dashpots under its damping law (contact.damping, damping_laws.hpp) with the laws'
 // reference_stiffness(): the paper's springs give k_n and k_t, so their dashpots are those of
 // docs/model.md#time-step-and-stability bit for bit. The damping law is chosen here, by its index
-// (with_law): called per pair at list builds and per wall contact, never in the pair loop.
+// (with_law): called per pair at list builds and per wall candidate whose R and m differ from the
+// candidate's before it, never in the pair loop.
 template <class Normal, class Tangential>
 Dashpots contact_dashpots(const ContactParams& c, double effective_radius, double effective_mass) {
   const Stiffnesses k = reference_stiffness<Normal, Tangential>(c, effective_radius);

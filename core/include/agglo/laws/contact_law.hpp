@@ -1,7 +1,8 @@
 #pragma once
 // The force laws of docs/model.md#contact-forces as pure functions: no state, no threads. The pair
-// and wall kernels call these, and the unit tests check them against the equations evaluated by
-// hand. The capillary bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written
+// and wall kernels repeat their expressions term for term, branch-free (engine/forces.cpp); the
+// kernels' test reference calls them, and the unit tests check them against the equations
+// evaluated by hand. The capillary bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written
 // with an explicit decay length and rupture distance stay here, for the tests.
 //
 // Sign conventions (docs/model.md#contact-geometry and #contact-forces): h is the signed gap

@@ -1,7 +1,8 @@
 #pragma once
 // What a damping law is to the engine (contact.damping; docs/model.md#time-step-and-stability): it
 // sets the normal and the tangential dashpot of a contact, gamma_n and gamma_t of eq. 1 and 5, once
-// a pair-list build for every pair (pair_coefficients.cpp), and at every step for a wall contact.
+// a pair-list build for every pair (pair_coefficients.cpp), and each step for the wall candidates
+// (once for each run of candidates of the same R and m).
 //
 // A damping law is a struct with
 //   name                       its value of the key;
