@@ -2,8 +2,8 @@
 // The force laws of docs/model.md#contact-forces as pure functions: no state, no threads. The pair
 // and wall kernels repeat their expressions term for term, branch-free (engine/forces.cpp); the
 // kernels' test reference calls them, and the unit tests check them against the equations
-// evaluated by hand. The capillary bridge laws a run chooses from are in laws/ (bridge.hpp); eq. 2-4 written
-// with an explicit decay length and rupture distance stay here, for the tests.
+// evaluated by hand. The capillary bridge laws a run chooses from are in laws/ (bridge.hpp);
+// eq. 2-4 written with an explicit decay length and rupture distance stay here, for the tests.
 //
 // Sign conventions (docs/model.md#contact-geometry and #contact-forces): h is the signed gap
 // (h < 0 is an overlap of depth -h); n points from i to j; a positive normal force is repulsive;
