@@ -18,7 +18,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-TEST(BridgeViscosity, EqualSpheresGiveSpecsThreeHalvesPiEtaRSquaredOverH) {
+TEST(BridgeViscosity, EqualSpheresGiveThreeHalvesPiEtaRSquaredOverH) {
   const double eta = 1e-3, r = 5e-6, h = 2e-7, vn = 0.01;
   const LubricationConstants l = lubrication_constants(eta, r, r);
   EXPECT_NEAR(lubrication_force(l, vn, h), -1.5 * kPi * eta * r * r * vn / h,

@@ -138,7 +138,7 @@ TEST(ContactLaw, CapillaryForceMatchesEquation2) {
   }
 }
 
-TEST(ContactLaw, CapillaryForceInContactIsKappaRgOfSpecTable) {
+TEST(ContactLaw, CapillaryForceInContactIsKappaRgOfTheModelsTable) {
   // docs/model.md#worked-numbers: kappa R_g for 10-10, 5-5, 10-5, 2-2 and 10-2 µm pairs
   // (diameters).
   struct Row {
@@ -241,7 +241,7 @@ TEST(ContactLaw, NormalElasticAndDampingSignsAndValues) {
   EXPECT_EQ(normal_damping(gamma, 0.2, 1e-9), 0.0);
 }
 
-TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
+TEST(ContactLaw, PairDampingAtModelsWorkedNumbers) {
   const double rho = 2600.0, k_n = 1000.0, gamma = 5e-5;
   // Masses written out: m = rho 4/3 pi R^3.
   const double m10 = rho * 4.0 / 3.0 * kPi * 5e-6 * 5e-6 * 5e-6;       // d = 10 µm
@@ -251,8 +251,8 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
 
   struct Row {
     double mi, mj;
-    double m_eff_spec, zeta_spec, dt_gamma_spec;  // docs/model.md#worked-numbers, rounded there
-    double critical_ref;                          // 2 sqrt(k_n m*), 15 digits (mpmath)
+    double m_eff_model, zeta_model, dt_gamma_model;  // docs/model.md#worked-numbers, rounded there
+    double critical_ref;                             // 2 sqrt(k_n m*), 15 digits (mpmath)
   };
   const Row rows[] = {
       {m10, m10, 6.81e-13, 0.96, 0.07, 5.21796285259981e-05},
@@ -262,14 +262,14 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
       {m10, m2, 1.08e-14, 7.61, 4.63, 6.57401526588204e-06},
   };
   for (const Row& r : rows) {
-    SCOPED_TRACE(::testing::Message() << "m* = " << r.m_eff_spec);
+    SCOPED_TRACE(::testing::Message() << "m* = " << r.m_eff_model);
     const double m_eff = r.mi * r.mj / (r.mi + r.mj);
     // The worked numbers of docs/model.md, to the digits printed there.
-    EXPECT_NEAR(m_eff, r.m_eff_spec, 0.005 * r.m_eff_spec);
+    EXPECT_NEAR(m_eff, r.m_eff_model, 0.005 * r.m_eff_model);
     const double critical = 2.0 * std::sqrt(k_n * m_eff);
     EXPECT_TRUE(near_rel(critical, r.critical_ref, 1e-13));
-    EXPECT_NEAR(gamma / critical, r.zeta_spec, 0.006 * r.zeta_spec);
-    EXPECT_NEAR(1e-9 * gamma / m_eff, r.dt_gamma_spec, 0.01 * r.dt_gamma_spec + 0.005);
+    EXPECT_NEAR(gamma / critical, r.zeta_model, 0.006 * r.zeta_model);
+    EXPECT_NEAR(1e-9 * gamma / m_eff, r.dt_gamma_model, 0.01 * r.dt_gamma_model + 0.005);
 
     // viscous: the constant gamma, whatever zeta.
     EXPECT_EQ(normal_dashpot("viscous", gamma, 0.3, k_n, m_eff), gamma);
@@ -279,7 +279,7 @@ TEST(ContactLaw, PairDampingAtSpecWorkedNumbers) {
     EXPECT_TRUE(near_rel(normal_dashpot("ratio", gamma, 1.0, k_n, m_eff), r.critical_ref, 1e-13));
     // capped at zeta_cap = 1: Table 1's gamma where it is below critical, critical elsewhere.
     const double capped = normal_dashpot("capped", gamma, 1.0, k_n, m_eff);
-    if (r.zeta_spec < 1.0) {
+    if (r.zeta_model < 1.0) {
       EXPECT_EQ(capped, gamma);
     } else {
       EXPECT_TRUE(near_rel(capped, r.critical_ref, 1e-13));

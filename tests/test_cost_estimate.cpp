@@ -16,7 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(CostEstimate, MomentsOfTheSizeDistributionAreSpecsWorkedNumbers) {
+TEST(CostEstimate, MomentsOfTheSizeDistributionAreTheWorkedNumbers) {
   // docs/model.md#worked-numbers: number-mean d 10, 6.67, 3.33 µm; mean particle volume 524,
   // 175, 34.9 µm^3.
   EXPECT_NEAR(number_mean_diameter(10e-6, 1.0), 10e-6, 1e-15);

@@ -361,13 +361,13 @@ double scaled_energy(const Simulation& sim, double k_n) {
 
 // The cluster experiment's physics: 2 µm spheres, Table 1's gamma_n, frictionless, no tangential
 // dashpot.
-ContactParams spec_cluster_contact() {
+ContactParams worked_cluster_contact() {
   ContactParams c = table1();
   c.friction = 0.0;
   c.gamma_t = 0.0;
   return c;
 }
-SizeClasses spec_cluster_sizes() {
+SizeClasses worked_cluster_sizes() {
   SizeClasses s = sizes(5.0);
   s.r_max = s.r_min;
   s.wall_friction = 0.0;
@@ -380,8 +380,8 @@ TEST(StabilityCriterion, MassScaledTheClusterStaysBoundedUpToTheSpringLimit) {
   // its damping limit with real masses (AtTwiceTheLimitTheClusterDiverges): with the masses of
   // damping_mass_scales() it dissipates at 2x, 4x and 6x that limit (the real masses' spring
   // limit is 6.4x).
-  const ContactParams c = spec_cluster_contact();
-  const SizeClasses s = spec_cluster_sizes();
+  const ContactParams c = worked_cluster_contact();
+  const SizeClasses s = worked_cluster_sizes();
   StabilityLimits l = stability_limits(c, s);
   ASSERT_GT(l.dt_spring, 6.0 * l.dt_damping);
   for (const double factor : {2.0, 4.0, 6.0}) {
@@ -425,8 +425,8 @@ TEST(StabilityCriterion, MassScaledLightSpheresBesideRealMassHeavyOnesStayBounde
   // The fcc cluster (2 µm spheres, gamma = 5e-5, frictionless, 12 contacts each) with every
   // other sphere eight times as dense, at 4x the damping limit of the light ones: the light ones
   // are scaled (5x), the heavy ones keep their real mass (4 / (0.8 x 8) < 1), side by side.
-  const ContactParams c = spec_cluster_contact();
-  const SizeClasses s = spec_cluster_sizes();
+  const ContactParams c = worked_cluster_contact();
+  const SizeClasses s = worked_cluster_sizes();
   StabilityLimits l = stability_limits(c, s);
   const double dt = 4.0 * l.dt_damping;
   const auto cluster = [] {

@@ -16,7 +16,7 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         "the platen's impact (strain 0.007 and 0.026 against 0.11-0.18; sigma_p +2 and +26 %, "
         "docs/convergence.md)",
         I, kFastestConvergedInertialNumber));
-  else if (!c.compress.platen_speed && I > kSpecInertialNumber &&
+  else if (!c.compress.platen_speed && I > kPaperInertialNumber &&
            granule_particles > kLargestGranuleLoadedFaster)
     out.push_back(fmt::format(
         "compress.inertial_number = {} is faster than the default {} on a granule of {} "
@@ -24,7 +24,7 @@ std::vector<std::string> convergence_warnings(const Config& c, const StabilityLi
         "ratio 1) and +5.2 % (size ratio 5) above 1e-3, beyond the scatter between such granules "
         "at size ratio 1 (docs/convergence.md); faster loading was shown harmless only up to {} "
         "particles",
-        I, kSpecInertialNumber, granule_particles, kLargestGranuleLoadedFaster));
+        I, kPaperInertialNumber, granule_particles, kLargestGranuleLoadedFaster));
   // Mass-scaled spheres run at 0.8 x their own damping limit whatever the step.
   if (!limits.automatic && !limits.mass_scaling &&
       limits.dt > kAutoDampingSafety * limits.dt_damping)

@@ -18,7 +18,7 @@ inline constexpr double kFastestConvergedInertialNumber = 5e-3;
 // largest granule on which a faster one, up to kFastestConvergedInertialNumber, kept sigma_p within
 // the samples' scatter: on the paper preset's 5000-particle granules I = 5e-3 read sigma_p 5 % high
 // at size ratios 1 and 5, beyond the scatter between such granules at size ratio 1.
-inline constexpr double kSpecInertialNumber = 1e-3;
+inline constexpr double kPaperInertialNumber = 1e-3;
 inline constexpr std::size_t kLargestGranuleLoadedFaster = 2000;
 // The largest granule on which compress.mass_scaling = "damping" kept sigma_p within the scatter:
 // four 2000-particle granules at size ratios 2 and 5 (I = 5e-3 and 1e-3), and five of the paper
