@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -12,6 +13,7 @@
 
 #include "agglo/setup/config.hpp"
 #include "grid.hpp"
+#include "runner.hpp"
 #include "tables.hpp"
 #include "trends.hpp"
 
@@ -203,6 +205,73 @@ TEST(StudyParts, APointsStudySectionReadsAsTheCommittedRecordsDo) {
   ASSERT_FALSE(study_section(record.str()).empty());
   EXPECT_EQ(study_section(written), study_section(record.str()));
   EXPECT_NE(written.find("jobs = 1\nthreads_per_job = 1\n"), std::string::npos) << written;
+}
+
+// Whose packing and granule each point takes when a study resumes into committed records (which
+// keep summaries but no stages): a group packs once, by its first point still to run, and the
+// rest of the group copies from it; a leader that has its stages stays the source.
+TEST(StudyParts, AGroupResumedFromRecordsPacksOnce) {
+  namespace fs = std::filesystem;
+  const fs::path runs = fs::path(::testing::TempDir()) / "agglo_stage_sources";
+  fs::remove_all(runs);
+  Config c;
+  c.study.friction = {0.0, 0.4, 0.8, 1.0};
+  c.study.size_ratio = {1.0, 5.0};
+  c.study.samples = 2;
+  const Grid grid = make_grid(c);
+  const auto index = [&grid](const std::string& name) {
+    for (const Point& p : grid.points)
+      if (p.name == name) return p.index;
+    ADD_FAILURE() << "no point " << name;
+    return std::size_t{0};
+  };
+  const auto touch = [&runs](const std::string& name, const std::string& file,
+                             const std::string& text = "x") {
+    fs::create_directories((runs / name / file).parent_path());
+    std::ofstream(runs / name / file) << text;
+  };
+  const auto finish = [&](const std::string& name) { touch(name, "compress/summary.json"); };
+  const auto give_stages = [&](const std::string& name, const std::string& text) {
+    touch(name, "pack/inputs.toml", text);
+    touch(name, "granule/inputs.toml", text);
+    touch(name, "granule/granule.xyzr", text);
+  };
+  // sr1/s0: records of mu 0 and 0.4 without stages, mu 0.8 and 1 to run.
+  finish("sr1/s0/mu0.00");
+  finish("sr1/s0/mu0.40");
+  // sr1/s1: every point finished from records: nothing to run, the leader stays.
+  for (const char* mu : {"mu0.00", "mu0.40", "mu0.80", "mu1.00"})
+    finish(std::string("sr1/s1/") + mu);
+  // sr5/s0: a leader that ran here and kept its stages.
+  finish("sr5/s0/mu0.00");
+  give_stages("sr5/s0/mu0.00", "leader");
+  // sr5/s1: records of mu 0, and mu 1 that packed in an earlier, interrupted invocation.
+  finish("sr5/s1/mu0.00");
+  give_stages("sr5/s1/mu1.00", "late");
+
+  const std::vector<std::size_t> source = stage_sources(grid, runs);
+  ASSERT_EQ(source.size(), grid.points.size());
+  for (const char* mu : {"mu0.00", "mu0.40", "mu0.80", "mu1.00"}) {
+    EXPECT_EQ(source[index(std::string("sr1/s0/") + mu)], index("sr1/s0/mu0.80")) << mu;
+    EXPECT_EQ(source[index(std::string("sr1/s1/") + mu)], index("sr1/s1/mu0.00")) << mu;
+    EXPECT_EQ(source[index(std::string("sr5/s0/") + mu)], index("sr5/s0/mu0.00")) << mu;
+    EXPECT_EQ(source[index(std::string("sr5/s1/") + mu)], index("sr5/s1/mu1.00")) << mu;
+  }
+
+  // The source makes its own stages; a follower waits for them, then gets a copy.
+  const Point& maker = grid.points[index("sr1/s0/mu0.80")];
+  const Point& follower = grid.points[index("sr1/s0/mu1.00")];
+  EXPECT_EQ(ready_point(runs, maker, maker), "");
+  EXPECT_NE(ready_point(runs, follower, maker).find("not run"), std::string::npos);
+  give_stages("sr1/s0/mu0.80", "made once");
+  EXPECT_EQ(ready_point(runs, follower, maker), "");
+  std::ifstream copied(runs / "sr1/s0/mu1.00/granule/granule.xyzr");
+  std::string text;
+  std::getline(copied, text);
+  EXPECT_EQ(text, "made once");
+  // Once it has its stages the same point is still the group's source.
+  EXPECT_EQ(stage_sources(grid, runs)[index("sr1/s0/mu0.40")], index("sr1/s0/mu0.80"));
+  fs::remove_all(runs);
 }
 
 }  // namespace

@@ -103,6 +103,7 @@ class Runner {
         progress_("agglo-study", 1.0, options.quiet) {
     for (const Point& p : grid.points)
       presumed_done_.push_back(fs::exists(dir(p) / p.summary_file()));
+    source_ = stage_sources(grid, options.runs_dir);
   }
 
   RunnerResult run() {
@@ -142,15 +143,16 @@ class Runner {
  private:
   fs::path dir(const Point& p) const { return options_.runs_dir / p.name; }
 
-  // Leaders first: every packing starts as early as it can, so a grid point whose packing or
-  // granule fails is known within the first minutes, not at the end of a long study.
+  // The points that make their group's stages first: every packing starts as early as it can, so
+  // a grid point whose packing or granule fails is known within the first minutes, not at the end
+  // of a long study.
   std::optional<std::size_t> next_ready() const {
     for (const Point& p : grid_.points)
-      if (p.is_leader() && outcomes_[p.index].state == State::pending) return p.index;
+      if (source_[p.index] == p.index && outcomes_[p.index].state == State::pending) return p.index;
     for (const Point& p : grid_.points) {
       if (outcomes_[p.index].state != State::pending) continue;
-      const State leader = outcomes_[p.leader].state;
-      if (leader != State::pending && leader != State::running) return p.index;
+      const State source = outcomes_[source_[p.index]].state;
+      if (source != State::pending && source != State::running) return p.index;
     }
     return std::nullopt;
   }
@@ -164,7 +166,8 @@ class Runner {
         outcome.state = State::already_done;
         return;
       }
-      if (std::string why = ready_point(grid_, options_.runs_dir, p); !why.empty()) {
+      if (std::string why = ready_point(options_.runs_dir, p, grid_.points[source_[index]]);
+          !why.empty()) {
         outcome.state = State::not_run;
         outcome.message = std::move(why);
         event(fmt::format("{} {}", p.name, outcome.message));
@@ -291,6 +294,7 @@ class Runner {
   const RunnerOptions& options_;
   std::vector<Outcome> outcomes_;
   std::vector<bool> presumed_done_;
+  std::vector<std::size_t> source_;  // stage_sources: whose packing and granule each point takes
   std::vector<Running> running_;
   bool terminal_;
   app::Progress progress_;
@@ -319,19 +323,42 @@ void share_stages(const fs::path& leader, const fs::path& follower) {
   }
 }
 
-std::string ready_point(const Grid& grid, const fs::path& runs_dir, const Point& p) {
+std::vector<std::size_t> stage_sources(const Grid& grid, const fs::path& runs_dir) {
+  std::vector<std::size_t> source(grid.points.size());
+  for (const Point& p : grid.points)
+    source[p.index] = p.leader;
+  for (const Point& leader : grid.points) {
+    if (!leader.is_leader()) continue;
+    const auto finished = [&](const Point& p) {
+      return fs::exists(runs_dir / p.name / p.summary_file());
+    };
+    if (has_stages(runs_dir / leader.name) || !finished(leader)) continue;
+    std::optional<std::size_t> with_stages, unfinished;
+    for (const Point& p : grid.points) {
+      if (p.leader != leader.index) continue;
+      if (!with_stages && has_stages(runs_dir / p.name)) with_stages = p.index;
+      if (!unfinished && !finished(p)) unfinished = p.index;
+    }
+    const std::optional<std::size_t> chosen = with_stages ? with_stages : unfinished;
+    if (!chosen) continue;
+    for (const Point& p : grid.points)
+      if (p.leader == leader.index) source[p.index] = *chosen;
+  }
+  return source;
+}
+
+std::string ready_point(const fs::path& runs_dir, const Point& p, const Point& source) {
   const fs::path run = runs_dir / p.name;
   fs::create_directories(run);
-  if (p.is_leader()) return {};
-  const Point& leader = grid.points[p.leader];
-  if (has_stages(runs_dir / leader.name)) {
-    share_stages(runs_dir / leader.name, run);
-  } else if (!has_stages(run) && !fs::exists(runs_dir / leader.name / leader.summary_file())) {
-    // A leader finished without its stages is a point's records copied from elsewhere: the
-    // follower packs and cuts its own (the group's seed, so the same bits), else the group failed.
+  if (source.index == p.index) return {};
+  if (has_stages(runs_dir / source.name)) {
+    share_stages(runs_dir / source.name, run);
+  } else if (!has_stages(run) && !fs::exists(runs_dir / source.name / source.summary_file())) {
     return fmt::format("not run: the packing or granule of its group failed (see {}/{})",
-                       leader.name, kRunLog);
+                       source.name, kRunLog);
   }
+  // A source finished without its stages leaves the point to make its own with agglo-run (the
+  // group's seed, so the same bits).
   return {};
 }
 

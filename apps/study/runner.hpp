@@ -64,12 +64,19 @@ bool has_stages(const std::filesystem::path& run);
 // Gives `follower` the leader's pack/ and granule/ unless it already has the same ones.
 void share_stages(const std::filesystem::path& leader, const std::filesystem::path& follower);
 
-// Makes the point's folder and gives a follower its group's packing and granule (the leader's,
-// else the ones it already has, else none where the leader finished without them, so that
-// agglo-run makes them); returns why the point cannot run (its group's stages failed), empty if
-// it can.
-std::string ready_point(const Grid& grid, const std::filesystem::path& runs_dir,
-                        const Point& point);
+// For each point, the index of the point whose packing and granule it takes (its own index where
+// it makes them): its group's leader; but where the leader finished without them (its records
+// copied from elsewhere by scripts/study-records, which keep no stages), the group's first point
+// that has them, else its first point not yet finished. So a group resumed into a copy of the
+// records packs once, not once for every friction still to run.
+std::vector<std::size_t> stage_sources(const Grid& grid, const std::filesystem::path& runs_dir);
+
+// Makes the point's folder and gives it the packing and granule of `source` (its entry of
+// stage_sources) unless it is its own source: the source's stages, else the ones it already has,
+// else none where the source finished without them, so that agglo-run makes them; returns why
+// the point cannot run (its group's stages failed), empty if it can.
+std::string ready_point(const std::filesystem::path& runs_dir, const Point& point,
+                        const Point& source);
 
 // Whether the point finished under this configuration: its summary.json is there and its
 // study_point.toml holds the configuration the study gives it now (threads, scheduling and Slurm

@@ -321,16 +321,20 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
           fmt::join(queued, ", "), fmt::join(queued, ","), fmt::join(queued, " ")));
   }
 
-  // The points to run: those without a finished compression. A group whose leader has no
-  // packing and granule yet gets its leader into the stages array; the rest wait for it.
+  // The points to run: those without a finished compression. A group whose stage source
+  // (stage_sources: the leader, or the first point to run where the leader's records hold no
+  // stages) has no packing and granule yet gets it into the stages array; the rest wait for it.
   std::vector<std::size_t> stages, points;
-  std::set<std::size_t> leaders_to_make;
+  std::set<std::size_t> sources_to_make;
+  const std::vector<std::size_t> source = stage_sources(grid, runs);
   for (const Point& p : grid.points) {
     if (fs::exists(runs / p.name / p.summary_file())) continue;
-    if (!has_stages(runs / grid.points[p.leader].name)) leaders_to_make.insert(p.leader);
+    const Point& s = grid.points[source[p.index]];
+    if (!has_stages(runs / s.name) && !fs::exists(runs / s.name / s.summary_file()))
+      sources_to_make.insert(s.index);
   }
   for (const Point& p : grid.points) {
-    if (leaders_to_make.count(p.index)) {
+    if (sources_to_make.count(p.index)) {
       stages.push_back(p.index);
     } else if (!fs::exists(runs / p.name / p.summary_file())) {
       points.push_back(p.index);
@@ -468,7 +472,9 @@ int run_slurm_task(const Grid& grid, const Config& config, const RunnerOptions& 
   // Written first: a task killed before it ends (time limit, node failure) leaves "running".
   write_record("running");
 
-  if (std::string why = ready_point(grid, options.runs_dir, p); !why.empty()) {
+  if (std::string why = ready_point(options.runs_dir, p,
+                                    grid.points[stage_sources(grid, options.runs_dir)[p.index]]);
+      !why.empty()) {
     record["exit_code"] = nullptr;
     record["message"] = why;
     write_record("not_run");
