@@ -272,6 +272,32 @@ TEST(StudyParts, AGroupResumedFromRecordsPacksOnce) {
   // Once it has its stages the same point is still the group's source.
   EXPECT_EQ(stage_sources(grid, runs)[index("sr1/s0/mu0.40")], index("sr1/s0/mu0.80"));
   fs::remove_all(runs);
+
+  // A variant compresses its base's granule (agglo-run --keep-granule) and cannot make one: it is
+  // never chosen, even as the group's first point still to run.
+  Config v = c;
+  v.study.size_ratio = {1.0};
+  v.study.samples = 1;
+  v.study.friction = {0.0, 0.4};
+  v.study.variants = {"run.spring_safety=0.05"};
+  const Grid with_variant = make_grid(v);
+  std::size_t base_lo = 0, base_hi = 0, variant_lo = 0;
+  for (const Point& p : with_variant.points) {
+    if (!p.keeps_granule() && p.friction == 0.0) base_lo = p.index;
+    if (!p.keeps_granule() && p.friction == 0.4) base_hi = p.index;
+    if (p.keeps_granule() && p.friction == 0.0) variant_lo = p.index;
+  }
+  ASSERT_TRUE(with_variant.points[variant_lo].keeps_granule());
+  ASSERT_LT(base_hi, variant_lo) << "the base's points come first in a group";
+  finish(with_variant.points[base_lo].name);
+  std::vector<std::size_t> got = stage_sources(with_variant, runs);
+  for (const Point& p : with_variant.points)
+    EXPECT_EQ(got[p.index], base_hi) << p.name;
+  finish(with_variant.points[base_hi].name);
+  got = stage_sources(with_variant, runs);
+  for (const Point& p : with_variant.points)
+    EXPECT_EQ(got[p.index], base_lo) << p.name;
+  fs::remove_all(runs);
 }
 
 }  // namespace

@@ -337,7 +337,7 @@ std::vector<std::size_t> stage_sources(const Grid& grid, const fs::path& runs_di
     for (const Point& p : grid.points) {
       if (p.leader != leader.index) continue;
       if (!with_stages && has_stages(runs_dir / p.name)) with_stages = p.index;
-      if (!unfinished && !finished(p)) unfinished = p.index;
+      if (!unfinished && !finished(p) && !p.keeps_granule()) unfinished = p.index;
     }
     const std::optional<std::size_t> chosen = with_stages ? with_stages : unfinished;
     if (!chosen) continue;

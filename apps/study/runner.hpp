@@ -1,13 +1,14 @@
 #pragma once
 // Runs the points of a study as agglo-run subprocesses, study.jobs at a time.
 //
-// Sharing a packing: the first friction of a (size ratio, sample) group (its leader) runs
+// Sharing a packing: one point of each (size ratio, sample) group, its source (stage_sources():
+// the group's first friction, its leader, unless the leader's records hold no stages) runs
 // agglo-run in full; every other point of the group waits for it, then gets a copy of the
-// leader's pack/ and granule/ folders (with their inputs.toml) before its own agglo-run, whose
+// source's pack/ and granule/ folders (with their inputs.toml) before its own agglo-run, whose
 // reuse rule then takes them instead of packing again. Copies rather than links or a shared
 // folder: agglo-run stays unchanged and each run folder stays complete on its own (it can be
 // moved, archived or rerun alone); the files are small next to a compression (about 100 bytes a
-// particle). A follower's stage is left alone when its inputs.toml already equals the leader's,
+// particle). A follower's stage is left alone when its inputs.toml already equals the source's,
 // so a finished study is not touched by a rerun.
 //
 // Each agglo-run writes its output to <run>/agglo-run.log (appended), so the terminal shows only
@@ -67,8 +68,10 @@ void share_stages(const std::filesystem::path& leader, const std::filesystem::pa
 // For each point, the index of the point whose packing and granule it takes (its own index where
 // it makes them): its group's leader; but where the leader finished without them (its records
 // copied from elsewhere by scripts/study-records, which keep no stages), the group's first point
-// that has them, else its first point not yet finished. So a group resumed into a copy of the
-// records packs once, not once for every friction still to run.
+// that has them, else its first point not yet finished that can make them (not a point of a
+// variant, which compresses the base's granule: agglo-run --keep-granule). So a group resumed
+// into a copy of the records packs once, not once for every friction still to run. A point
+// counts as finished here when its summary is there.
 std::vector<std::size_t> stage_sources(const Grid& grid, const std::filesystem::path& runs_dir);
 
 // Makes the point's folder and gives it the packing and granule of `source` (its entry of

@@ -330,7 +330,11 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   for (const Point& p : grid.points) {
     if (fs::exists(runs / p.name / p.summary_file())) continue;
     const Point& s = grid.points[source[p.index]];
-    if (!has_stages(runs / s.name) && !fs::exists(runs / s.name / s.summary_file()))
+    // A source still to run goes first, stages or not, when it is not its group's leader: each
+    // task finds its source again (stage_sources() on the folder), and a follower that holds
+    // stale stages, packing anew beside its group's tasks, would have no stages for a while.
+    if (!fs::exists(runs / s.name / s.summary_file()) &&
+        (!has_stages(runs / s.name) || !s.is_leader()))
       sources_to_make.insert(s.index);
   }
   for (const Point& p : grid.points) {
@@ -365,8 +369,8 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   if (!stages.empty())
     write_text(stages_script,
                task_script("agglo-stages",
-                           "the first point of each (size ratio, sample) group, which makes "
-                           "the group's packing and granule",
+                           "the point of each (size ratio, sample) group that makes the "
+                           "group's packing and granule",
                            stages, config, o));
   if (!points.empty())
     write_text(points_script,
@@ -433,8 +437,9 @@ int submit_to_slurm(const Grid& grid, const Config& config, const SlurmSubmitOpt
   fmt::print("agglo-study: submitted {} of the {} points to Slurm (scripts in {}/):\n",
              stages.size() + points.size(), grid.points.size(), slurm_dir.string());
   if (!stages.empty())
-    fmt::print("  stages job {} ({}: the packing, granule and first point of each group)\n",
-               record["stages_job"].get<std::string>(), tasks(stages.size()));
+    fmt::print(
+        "  stages job {} ({}: each group's packing, granule and the point that makes them)\n",
+        record["stages_job"].get<std::string>(), tasks(stages.size()));
   if (!points.empty())
     fmt::print("  points job {} ({}{})\n", record["points_job"].get<std::string>(),
                tasks(points.size()),

@@ -4,16 +4,18 @@
 //
 // What is submitted (scripts in DIR/slurm/, logs in DIR/slurm/logs/):
 //   stages.sbatch     an array with one task per (size ratio, sample) group whose packing and
-//                     granule are not made yet: the group's first friction (its leader) run in
-//                     full by agglo-run, as the local scheduler runs it first;
+//                     granule are not made yet: the point that makes them (its source,
+//                     runner.hpp's stage_sources(): the group's first friction, its leader,
+//                     unless the leader's records hold no stages) run in full by agglo-run, as
+//                     the local scheduler runs it first;
 //   points.sbatch     an array with one task per other point still to run, after the stages
 //                     array (afterany);
 //   aggregate.sbatch  agglo-study --report-only (study.csv, study.json, figures, report.md),
 //                     after both arrays (afterany), so it also reports the points that failed.
 // An array task's SLURM_ARRAY_TASK_ID is its point's index in the grid (DIR/slurm/points.tsv).
 //
-// Why a first array rather than a lock: the points of a group copy their leader's pack/ and
-// granule/ (runner.hpp), so they must not start before the leader has made them. A lock would
+// Why a first array rather than a lock: the points of a group copy their source's pack/ and
+// granule/ (runner.hpp), so they must not start before the source has made them. A lock would
 // hold a whole allocation idle while its point waits for another task's packing, and would need
 // a file system whose locks work across nodes (NFS often does not); a dependency costs nothing
 // while it waits and needs nothing of the file system. The dependency is afterany, not afterok:
