@@ -57,15 +57,29 @@ AGGLO_VECTOR_CLONES WindowCounts count_window(const double* __restrict gap, std:
 }
 
 // The pairs of [begin, end) in the window [lo, hi] (neither below nor above it), in index order,
-// written from `out` on. The window is a narrow band of gaps (2 % of the rupture distance): the
-// branch that collects a pair is nearly always not taken. The two tests are added, not chained,
-// so that the one branch is the rare one (most gaps are below the window).
-void collect_window(const double* gap, std::size_t begin, std::size_t end, double lo, double hi,
-                    int* out) {
-  for (std::size_t q = begin; q < end; ++q) {
-    const int sides_passed = static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi));
-    if (sides_passed == 2) *out++ = static_cast<int>(q);
+// written from `out` on. The window is a narrow band of gaps (2 % of the rupture distance): most
+// runs of eight pairs have none in it. Each run is first tested as a vector, and only a run with a
+// pair in the window is collected one pair at a time: a scalar test of every pair took five times
+// as long as count_window(). (Without `omp simd` GCC unrolls a run's eight tests into scalar
+// ones.)
+constexpr std::size_t kWindowRun = 8;
+AGGLO_VECTOR_CLONES void collect_window(const double* __restrict gap, std::size_t begin,
+                                        std::size_t end, double lo, double hi, int* out) {
+  const auto inside = [&](std::size_t q) {
+    return static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi)) == 2;
+  };
+  std::size_t q = begin;
+  for (; q + kWindowRun <= end; q += kWindowRun) {
+    int hits = 0;
+#pragma omp simd reduction(| : hits)
+    for (std::size_t k = 0; k < kWindowRun; ++k)
+      hits |= static_cast<int>(!(gap[q + k] < lo)) & static_cast<int>(!(gap[q + k] > hi));
+    if (hits == 0) continue;
+    for (std::size_t k = q; k < q + kWindowRun; ++k)
+      if (inside(k)) *out++ = static_cast<int>(k);
   }
+  for (; q < end; ++q)
+    if (inside(q)) *out++ = static_cast<int>(q);
 }
 
 // Pairs per block of the uniform rule's threaded passes: fixed, so that what each block does does
