@@ -58,7 +58,7 @@ TEST(UniformFixedPoint, MatchesBruteForceOnRandomGaps) {
 TEST(UniformFixedPoint, WindowedSelectionEqualsAFullSortForAnyWindow) {
   std::mt19937_64 rng(9);
   const double total = 1e-15;
-  std::vector<int> scratch;
+  std::vector<WindowPair> scratch;
   for (int trial = 0; trial < 300; ++trial) {
     const int m =
         trial % 30 == 29 ? 8000 + static_cast<int>(rng() % 4000) : static_cast<int>(rng() % 400);

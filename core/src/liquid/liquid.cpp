@@ -64,7 +64,7 @@ AGGLO_VECTOR_CLONES WindowCounts count_window(const double* __restrict gap, std:
 // ones.)
 constexpr std::size_t kWindowRun = 8;
 AGGLO_VECTOR_CLONES void collect_window(const double* __restrict gap, std::size_t begin,
-                                        std::size_t end, double lo, double hi, int* out) {
+                                        std::size_t end, double lo, double hi, WindowPair* out) {
   const auto inside = [&](std::size_t q) {
     return static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi)) == 2;
   };
@@ -76,10 +76,10 @@ AGGLO_VECTOR_CLONES void collect_window(const double* __restrict gap, std::size_
       hits |= static_cast<int>(!(gap[q + k] < lo)) & static_cast<int>(!(gap[q + k] > hi));
     if (hits == 0) continue;
     for (std::size_t k = q; k < q + kWindowRun; ++k)
-      if (inside(k)) *out++ = static_cast<int>(k);
+      if (inside(k)) *out++ = {gap[k], static_cast<int>(k)};
   }
   for (; q < end; ++q)
-    if (inside(q)) *out++ = static_cast<int>(q);
+    if (inside(q)) *out++ = {gap[q], static_cast<int>(q)};
 }
 
 // Pairs per block of the uniform rule's threaded passes: fixed, so that what each block does does
@@ -109,15 +109,15 @@ AGGLO_VECTOR_CLONES BondChanges hand_out_volume(const double* __restrict gap, do
 }
 
 // (gap, pair index) order: the uniform rule's order of the pairs.
-bool before(const double* gap, int a, int b) {
-  return gap[a] < gap[b] || (gap[a] == gap[b] && a < b);
+bool before(const WindowPair& a, const WindowPair& b) {
+  return a.gap < b.gap || (a.gap == b.gap && a.index < b.index);
 }
 
 }  // namespace
 
 UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
                                   double contact_angle, double centre, double width,
-                                  std::vector<int>& window) {
+                                  std::vector<WindowPair>& window) {
   const std::size_t m = gaps.size();
   if (!(total_volume > 0.0) || m == 0) return {};
   const double* gap = gaps.data();
@@ -154,7 +154,8 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
       const std::size_t begin = b * kUniformBlock, end = std::min(m, begin + kUniformBlock);
       collect_window(gap, begin, end, lo, hi, window.data() + offset[b]);
     }
-    std::sort(window.begin(), window.end(), [&](int a, int b) { return before(gap, a, b); });
+    std::sort(window.begin(), window.end(),
+              [](const WindowPair& a, const WindowPair& b) { return before(a, b); });
     // The rule holds for the first N pairs and fails beyond; N lies in the window when it holds
     // for all the pairs below it and fails for the first above it. The rule holds the more
     // easily the smaller the gap, so the window's edges decide both: below every gap is < lo,
@@ -168,7 +169,7 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     std::size_t lo_n = below, hi_n = below + inside;  // the largest n that holds is in here
     while (lo_n < hi_n) {
       const std::size_t mid = lo_n + (hi_n - lo_n + 1) / 2;
-      if (holds(mid, gap[window[mid - below - 1]]))
+      if (holds(mid, window[mid - below - 1].gap))
         lo_n = mid;
       else
         hi_n = mid - 1;
@@ -176,7 +177,7 @@ UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double tota
     UniformBonds result;
     result.count = lo_n;
     if (lo_n > below) {
-      result.last = window[lo_n - below - 1];
+      result.last = window[lo_n - below - 1].index;
     } else if (below > 0) {
       // The last of the pairs below the window: the highest index at their largest gap.
       double largest = -INFINITY;

@@ -60,9 +60,15 @@ struct UniformBonds {
   std::size_t count = 0;
   int last = -1;
 };
+// A pair of the window: its gap beside its index, so that the sort compares values it holds
+// rather than loading each gap through the index.
+struct WindowPair {
+  double gap;
+  int index;
+};
 UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
                                   double contact_angle, double centre, double width,
-                                  std::vector<int>& window);
+                                  std::vector<WindowPair>& window);
 
 // V_L for liquid.amount = "debonding_distance" (docs/model.md#how-much-liquid): the volume that
 // makes the uniform rule's rupture distance equal `distance` (m) on the current state, N_b
@@ -129,7 +135,7 @@ class LiquidBonds {
   // The uniform rule's search window: gaps within width of centre (m) are sorted (infinite:
   // all); set from the last update's threshold.
   double window_centre_ = 0, window_width_ = INFINITY;
-  std::vector<int> window_;  // the window's pairs, reused to save an allocation a step
+  std::vector<WindowPair> window_;  // the window's pairs, reused to save an allocation a step
   std::uint64_t formed_ = 0, broken_ = 0;
   double max_audit_error_ = 0;
   std::uint64_t updates_ = 0;
