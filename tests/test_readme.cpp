@@ -3,6 +3,7 @@
 // the README behind (results are the same bits for any thread count, so the numbers are exact).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -45,6 +46,42 @@ TEST(Readme, ItsExampleOutputIsWhatTheDemoPrints) {
         << "README.md's example output differs from the demo's; update the README";
   }
   fs::remove_all(out);
+}
+
+// The README's figure is drawn from the committed records: its data file is what
+// scripts/readme-figure computes from them, so a point added to the records without the figure
+// redrawn (or a figure edited by hand) fails here. The check also fails on a .dat that cannot
+// match, which the second half proves on a copy.
+TEST(Readme, ItsFigureIsWhatTheCommittedRecordsGive) {
+  const std::string script = "bash " + std::string(AGGLO_SOURCE_DIR) + "/scripts/readme-figure";
+  EXPECT_EQ(std::system((script + " --check").c_str()), 0)
+      << "docs/images/paper_scale_strength_vs_friction.dat is not what the records give: run "
+         "scripts/readme-figure";
+
+  // A copy of the script and its inputs, with one number of the .dat changed.
+  const fs::path copy = fs::path(::testing::TempDir()) / "readme-figure";
+  fs::remove_all(copy);
+  const fs::path source(AGGLO_SOURCE_DIR);
+  for (const char* file : {"scripts/readme-figure", "docs/reproduction/paper-grid/study.json",
+                           "docs/reproduction/paper-grid-2026-12-22/study.csv",
+                           "docs/images/paper_scale_strength_vs_friction.dat"}) {
+    fs::create_directories((copy / file).parent_path());
+    fs::copy_file(source / file, copy / file);
+  }
+  const fs::path dat = copy / "docs/images/paper_scale_strength_vs_friction.dat";
+  std::stringstream text;
+  text << std::ifstream(dat).rdbuf();
+  std::string changed = text.str();
+  const auto at = changed.find("\n0.2 ");
+  ASSERT_NE(at, std::string::npos) << "no point at mu = 0.2 in " << dat;
+  changed.replace(at, 6, "\n0.2 9");
+  std::ofstream(dat) << changed;
+  EXPECT_NE(
+      std::system(
+          ("bash " + (copy / "scripts/readme-figure").string() + " --check 2>/dev/null").c_str()),
+      0)
+      << "--check passed a .dat that the records do not give";
+  fs::remove_all(copy);
 }
 
 }  // namespace

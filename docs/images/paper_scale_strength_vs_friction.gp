@@ -1,4 +1,4 @@
-# gnuplot docs/images/paper_scale_strength_vs_friction.gp (from the repository's top folder)
+# gnuplot docs/images/paper_scale_strength_vs_friction.gp (from the repository's top folder); scripts/readme-figure writes the .dat and runs it
 set terminal pngcairo size 900,560 font "DejaVu Sans,12"
 set output "docs/images/paper_scale_strength_vs_friction.png"
 set xlabel "friction coefficient μ"
@@ -7,7 +7,7 @@ set xrange [-0.05:1.05]
 set yrange [0:1.6]
 set grid
 set key bottom right
-set title "Peak strength at the paper's scale: 5000-particle granules, three a point (two at size ratio 5, μ = 0.6), ± s.e." font ",11"
+set title "Peak strength at the paper's scale: 5000-particle granules, three a point, ± s.e." font ",11"
 plot "docs/images/paper_scale_strength_vs_friction.dat" index 0 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 1", \
      "" index 1 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 2", \
      "" index 2 using 1:2:3 with yerrorlines lw 2 pt 7 title "size ratio 5"
