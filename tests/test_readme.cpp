@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include <sys/wait.h>
+
 #include "app_runner.hpp"
 
 namespace agglo {
@@ -49,38 +51,41 @@ TEST(Readme, ItsExampleOutputIsWhatTheDemoPrints) {
 }
 
 // The README's figure is drawn from the committed records: its data file is what
-// scripts/readme-figure computes from them, so a point added to the records without the figure
-// redrawn (or a figure edited by hand) fails here. The check also fails on a .dat that cannot
-// match, which the second half proves on a copy.
+// scripts/readme-figure computes from them (the .png is drawn from the .dat, so the .dat is what
+// is compared), so a point added to the records without the figure redrawn, or a figure edited
+// by hand, fails here. The second half proves on a copy that the check passes on a true .dat and
+// says "not what the records give" (exit 3) on a changed one.
 TEST(Readme, ItsFigureIsWhatTheCommittedRecordsGive) {
-  const std::string script = "bash " + std::string(AGGLO_SOURCE_DIR) + "/scripts/readme-figure";
-  EXPECT_EQ(std::system((script + " --check").c_str()), 0)
+  const auto check = [](const fs::path& top) {
+    const int status =
+        std::system(("bash '" + (top / "scripts/readme-figure").string() + "' --check").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const fs::path source(AGGLO_SOURCE_DIR);
+  EXPECT_EQ(check(source), 0)
       << "docs/images/paper_scale_strength_vs_friction.dat is not what the records give: run "
          "scripts/readme-figure";
 
-  // A copy of the script and its inputs, with one number of the .dat changed.
+  // A copy of the script and its inputs: the check passes on it, then fails with one number of
+  // the .dat changed.
   const fs::path copy = fs::path(::testing::TempDir()) / "readme-figure";
   fs::remove_all(copy);
-  const fs::path source(AGGLO_SOURCE_DIR);
   for (const char* file : {"scripts/readme-figure", "docs/reproduction/paper-grid/study.json",
                            "docs/reproduction/paper-grid-2026-12-22/study.csv",
                            "docs/images/paper_scale_strength_vs_friction.dat"}) {
     fs::create_directories((copy / file).parent_path());
     fs::copy_file(source / file, copy / file);
   }
+  EXPECT_EQ(check(copy), 0) << "the copy lacks a file the script reads";
   const fs::path dat = copy / "docs/images/paper_scale_strength_vs_friction.dat";
   std::stringstream text;
   text << std::ifstream(dat).rdbuf();
   std::string changed = text.str();
   const auto at = changed.find("\n0.2 ");
   ASSERT_NE(at, std::string::npos) << "no point at mu = 0.2 in " << dat;
-  changed.replace(at, 6, "\n0.2 9");
+  changed.replace(at, 5, "\n0.2 9");  // 0.768167 becomes 90.768167
   std::ofstream(dat) << changed;
-  EXPECT_NE(
-      std::system(
-          ("bash " + (copy / "scripts/readme-figure").string() + " --check 2>/dev/null").c_str()),
-      0)
-      << "--check passed a .dat that the records do not give";
+  EXPECT_EQ(check(copy), 3) << "--check passed a .dat that the records do not give";
   fs::remove_all(copy);
 }
 

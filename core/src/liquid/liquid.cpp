@@ -65,6 +65,7 @@ AGGLO_VECTOR_CLONES WindowCounts count_window(const double* __restrict gap, std:
 constexpr std::size_t kWindowRun = 8;
 AGGLO_VECTOR_CLONES void collect_window(const double* __restrict gap, std::size_t begin,
                                         std::size_t end, double lo, double hi, WindowPair* out) {
+  // The two tests added, not chained: one branch a pair, the rare one.
   const auto inside = [&](std::size_t q) {
     return static_cast<int>(!(gap[q] < lo)) + static_cast<int>(!(gap[q] > hi)) == 2;
   };

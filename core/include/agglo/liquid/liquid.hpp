@@ -52,6 +52,13 @@ struct LiquidCounters {
 std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double total_volume,
                                double contact_angle);
 
+// A pair of select_uniform_bonds()'s window: its gap beside its index, so that the sort compares
+// values it holds rather than loading each gap through the index.
+struct WindowPair {
+  double gap;
+  int index;
+};
+
 // The bonds of the uniform rule: the first `count` pairs in (gap, pair index) order, of which
 // `last` is the last (-1 when count is 0). The gaps near `centre` (within `width`, m; infinite:
 // all of them) are sorted, the others only counted; the window widens until it holds the
@@ -59,12 +66,6 @@ std::size_t uniform_bond_count(const std::vector<double>& sorted_gaps, double to
 struct UniformBonds {
   std::size_t count = 0;
   int last = -1;
-};
-// A pair of the window: its gap beside its index, so that the sort compares values it holds
-// rather than loading each gap through the index.
-struct WindowPair {
-  double gap;
-  int index;
 };
 UniformBonds select_uniform_bonds(const AlignedVector<double>& gaps, double total_volume,
                                   double contact_angle, double centre, double width,
