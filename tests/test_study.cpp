@@ -502,6 +502,36 @@ TEST(StudyApp, FiguresShowStandardErrorsAndTheWholeSizeRatioCurve) {
   EXPECT_NEAR(fig5[0][6], 1.0 / std::sqrt(3.0), 1e-12);   // Z {5, 6, 7}
   EXPECT_EQ(fig5[1][0], 5.0);
   EXPECT_NEAR(fig5[1][1], 13.3 / 3.0, 1e-12);  // {4.0, 4.4, 4.9}
+  EXPECT_EQ(read_all(out / "fig5_size_ratio.gp").find("volume mean"), std::string::npos)
+      << "panel (a) under both means, with summaries that have neither";
+
+  // Summaries that report sigma_p/sigma_c under both mean radii (the number mean the study's
+  // own, the volume mean 1.5 times it at size ratio 5): panel (a) shows both, from four more
+  // columns.
+  for (const auto& [key, ratios] : kRatio) {
+    const auto [alpha, mu] = key;
+    for (int s = 0; s < 3; ++s) {
+      const fs::path summary =
+          out / "runs" / fmt::format("sr{}/s{}/mu{:.2f}", alpha, s, mu) / "compress/summary.json";
+      if (!fs::exists(summary)) continue;
+      json j = read_json(summary);
+      j["peak_stress_ratio_number"] = ratios[s];
+      j["peak_stress_ratio_volume"] = (alpha == 5.0 ? 1.5 : 1.0) * ratios[s];
+      write_all(summary, j.dump(2));
+    }
+  }
+  ASSERT_EQ(test::run_app("study", args).exit_code, 1);
+  const auto both = numbers_of(out / "fig5_size_ratio.dat");
+  ASSERT_EQ(both.size(), 2u);
+  ASSERT_EQ(both[1].size(), 12u);
+  EXPECT_NEAR(both[1][8], 13.3 / 3.0, 1e-12);  // number mean, {4.0, 4.4, 4.9}
+  EXPECT_NEAR(both[1][9], std::sqrt(0.61 / 3.0) / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(both[1][10], 1.5 * 13.3 / 3.0, 1e-12);  // volume mean
+  EXPECT_NEAR(both[1][11], 1.5 * std::sqrt(0.61 / 3.0) / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(both[0][10], both[0][8], 1e-15) << "size ratio 1: the two means are one";
+  const std::string gp = read_all(out / "fig5_size_ratio.gp");
+  EXPECT_NE(gp.find("using 1:9:10"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("using 1:11:12"), std::string::npos) << gp;
 }
 
 // A study over liquid amounts (study.liquid): one folder of results an amount, every run in the

@@ -154,9 +154,10 @@ Figure fig4(const fs::path& out, const Grid& grid, const std::vector<GridPoint>&
   return f;
 }
 
-// Fig. 5: sigma_p/sigma_c, Phi and Z against size ratio at high friction, three panels: the
-// highest friction measured at every size ratio of the grid, so that a grid still being filled
-// shows its whole size-ratio curve (the highest friction with any point where none is whole).
+// Fig. 5: sigma_p/sigma_c (under the number and the volume mean radius), Phi and Z against size
+// ratio at high friction, three panels: the highest friction measured at every size ratio of the
+// grid, so that a grid still being filled shows its whole size-ratio curve (the highest friction
+// with any point where none is whole).
 Figure fig5(const fs::path& out, const Grid& grid, const std::vector<GridPoint>& points) {
   Figure f{"fig5_size_ratio", "", false, false};
   const std::vector<std::size_t> frictions = by_value(grid.frictions);
@@ -174,36 +175,61 @@ Figure fig5(const fs::path& out, const Grid& grid, const std::vector<GridPoint>&
   }
   const double mu = grid.frictions[m];
   f.caption = fmt::format(
-      "Fig. 5: σ_p/σ_c (a), packing fraction Φ (b) and wet coordination Z (c) against "
+      "Fig. 5: σ_p/σ_c (a; under both mean radii where the runs report both), packing "
+      "fraction Φ (b) and wet coordination Z (c) against "
       "the size ratio at friction {} (mean over the samples, error bars one standard error of the "
       "mean)",
       mu);
+  // Panel (a) under both mean radii where every run's summary has both (the paper does not say
+  // which ⟨R⟩ normalises σ_c, and the size ratio's effect depends on it), else the study's own.
+  bool both_means = true;
+  for (const std::size_t a : by_value(grid.size_ratios))
+    if (const GridPoint* g = find(points, a, m))
+      both_means = both_means && g->at("peak_stress_ratio_number").count == g->runs &&
+                   g->at("peak_stress_ratio_volume").count == g->runs;
   std::string rows;
   for (const std::size_t a : by_value(grid.size_ratios))
     if (const GridPoint* g = find(points, a, m)) {
       const Stat &s = g->at("peak_stress_ratio"), &phi = g->at("packing_fraction"),
                  &z = g->at("wet_coordination");
-      rows += fmt::format("{} {} {} {} {} {} {} {}\n", g->size_ratio, s.mean, standard_error(s),
+      rows += fmt::format("{} {} {} {} {} {} {} {}", g->size_ratio, s.mean, standard_error(s),
                           phi.mean, standard_error(phi), z.mean, standard_error(z), g->runs);
+      if (both_means) {
+        const Stat &number = g->at("peak_stress_ratio_number"),
+                   &volume = g->at("peak_stress_ratio_volume");
+        rows += fmt::format(" {} {} {} {}", number.mean, standard_error(number), volume.mean,
+                            standard_error(volume));
+      }
+      rows += "\n";
     }
-  write(out / (f.name + ".dat"),
-        fmt::format("# friction {}: means and standard errors (sd / sqrt(runs)) over the samples\n"
-                    "# size_ratio peak_stress_ratio se packing_fraction se wet_coordination se "
-                    "runs\n{}",
-                    mu, rows));
+  write(
+      out / (f.name + ".dat"),
+      fmt::format("# friction {}: means and standard errors (sd / sqrt(runs)) over the samples\n"
+                  "# size_ratio peak_stress_ratio se packing_fraction se wet_coordination se "
+                  "runs{}\n{}",
+                  mu, both_means ? " peak_stress_ratio_number se peak_stress_ratio_volume se" : "",
+                  rows));
   std::string script = preamble(f.name, f.caption, 1500, 520) +
                        "set xlabel \"size ratio α = d_{max} / d_{min}\"\n"
                        "set offsets 0.2, 0.2, 0, 0\n";
   if (!rows.empty()) {
     const std::string data = fmt::format("\"{}.dat\"", f.name);
-    script += fmt::format("set multiplot layout 1,3 title \"friction μ = {}\"\n", mu) +
-              "set ylabel \"σ_p / σ_c\"\nset title \"(a)\"\n" +
-              fmt::format("plot {} using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n", data) +
-              "set ylabel \"packing fraction Φ\"\nset title \"(b)\"\n" +
-              fmt::format("plot {} using 1:4:5 with yerrorlines lw 2 pt 7 notitle\n", data) +
-              "set ylabel \"wet coordination Z\"\nset title \"(c)\"\n" +
-              fmt::format("plot {} using 1:6:7 with yerrorlines lw 2 pt 7 notitle\n", data) +
-              "unset multiplot\n";
+    script +=
+        fmt::format("set multiplot layout 1,3 title \"friction μ = {}\"\n", mu) +
+        "set ylabel \"σ_p / σ_c\"\nset title \"(a)\"\n" +
+        (both_means
+             ? "set key top left\n" +
+                   fmt::format("plot {} using 1:9:10 with yerrorlines lw 2 pt 7 title "
+                               "\"σ_c = γ_s / <R>, <R> = Σr / N\", \\\n     {} using "
+                               "1:11:12 with yerrorlines lw 2 pt 5 title \"<R> = Σr^4 / "
+                               "Σr^3\"\n",
+                               data, data)
+             : fmt::format("plot {} using 1:2:3 with yerrorlines lw 2 pt 7 notitle\n", data)) +
+        "set ylabel \"packing fraction Φ\"\nset title \"(b)\"\n" +
+        fmt::format("plot {} using 1:4:5 with yerrorlines lw 2 pt 7 notitle\n", data) +
+        "set ylabel \"wet coordination Z\"\nset title \"(c)\"\n" +
+        fmt::format("plot {} using 1:6:7 with yerrorlines lw 2 pt 7 notitle\n", data) +
+        "unset multiplot\n";
   }
   write(out / (f.name + ".gp"), script);
   f.has_data = !rows.empty();

@@ -35,5 +35,6 @@ plot "fig3_stress_strain.dat" index 12 using 1:2 with lines lw 2 lc palette frac
      "fig3_stress_strain.dat" index 13 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
      "fig3_stress_strain.dat" index 14 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
      "fig3_stress_strain.dat" index 15 using 1:2 with lines lw 2 lc palette frac 0.600 title "0.6", \
-     "fig3_stress_strain.dat" index 16 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8"
+     "fig3_stress_strain.dat" index 16 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8", \
+     "fig3_stress_strain.dat" index 17 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
 unset multiplot
