@@ -26,16 +26,17 @@ plot "fig3_stress_strain.dat" index 0 using 1:2 with lines lw 2 lc palette frac 
      "fig3_stress_strain.dat" index 6 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
 set title "size ratio 2"
 plot "fig3_stress_strain.dat" index 7 using 1:2 with lines lw 2 lc palette frac 0.000 title "0", \
-     "fig3_stress_strain.dat" index 8 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
-     "fig3_stress_strain.dat" index 9 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
-     "fig3_stress_strain.dat" index 10 using 1:2 with lines lw 2 lc palette frac 0.600 title "0.6", \
-     "fig3_stress_strain.dat" index 11 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8", \
-     "fig3_stress_strain.dat" index 12 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
+     "fig3_stress_strain.dat" index 8 using 1:2 with lines lw 2 lc palette frac 0.100 title "0.1", \
+     "fig3_stress_strain.dat" index 9 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
+     "fig3_stress_strain.dat" index 10 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
+     "fig3_stress_strain.dat" index 11 using 1:2 with lines lw 2 lc palette frac 0.600 title "0.6", \
+     "fig3_stress_strain.dat" index 12 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8", \
+     "fig3_stress_strain.dat" index 13 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
 set title "size ratio 5"
-plot "fig3_stress_strain.dat" index 13 using 1:2 with lines lw 2 lc palette frac 0.000 title "0", \
-     "fig3_stress_strain.dat" index 14 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
-     "fig3_stress_strain.dat" index 15 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
-     "fig3_stress_strain.dat" index 16 using 1:2 with lines lw 2 lc palette frac 0.600 title "0.6", \
-     "fig3_stress_strain.dat" index 17 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8", \
-     "fig3_stress_strain.dat" index 18 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
+plot "fig3_stress_strain.dat" index 14 using 1:2 with lines lw 2 lc palette frac 0.000 title "0", \
+     "fig3_stress_strain.dat" index 15 using 1:2 with lines lw 2 lc palette frac 0.200 title "0.2", \
+     "fig3_stress_strain.dat" index 16 using 1:2 with lines lw 2 lc palette frac 0.400 title "0.4", \
+     "fig3_stress_strain.dat" index 17 using 1:2 with lines lw 2 lc palette frac 0.600 title "0.6", \
+     "fig3_stress_strain.dat" index 18 using 1:2 with lines lw 2 lc palette frac 0.800 title "0.8", \
+     "fig3_stress_strain.dat" index 19 using 1:2 with lines lw 2 lc palette frac 1.000 title "1"
 unset multiplot
